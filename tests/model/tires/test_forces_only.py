@@ -25,25 +25,6 @@ ROOT = Path(__file__).resolve().parents[3]
 TIR = ROOT / "src/vdlab/library/tires/MagicFormula61_Parameters.tir"
 
 
-def grid(n=20000, seed=3):
-    """Wide random operating points with exact zeros sprinkled in."""
-    rng = np.random.default_rng(seed)
-    fz = rng.uniform(-500.0, 15000.0, n)
-    fz[::50] = 0.0
-    kappa = rng.uniform(-1.0, 1.0, n)
-    kappa[::7] = 0.0
-    alpha = rng.uniform(-0.5, 0.5, n)
-    alpha[::11] = 0.0
-    gamma = rng.uniform(-0.1, 0.1, n)
-    gamma[::3] = 0.0
-    vx = rng.uniform(-40.0, 40.0, n)
-    vx[::13] = 0.0
-    omega = vx / 0.3 * (1.0 + kappa)
-    pressure = rng.choice([0.0, 2.2e5, 2.6e5, 3.0e5], n)
-    mu = rng.choice([0.0, 0.3, 1.0, 1.2], n)
-    return fz, kappa, alpha, gamma, vx, omega, pressure, mu
-
-
 def _mf(**set_p):
     tm = tires.load_tir(TIR)
     p = np.array(tm.p)
@@ -68,8 +49,8 @@ CASES = list(_cases())
 
 
 @pytest.mark.parametrize("name,model_id,p", CASES, ids=[c[0] for c in CASES])
-def test_forces_only_path_equals_the_full_kernel_bit_for_bit(name, model_id, p):
-    args = grid()
+def test_forces_only_path_equals_the_full_kernel_bit_for_bit(name, model_id, p, tire_grid):
+    args = tire_grid()
     full = tire_evaluate(model_id, p, *args)
     xy = tire_evaluate_xy(model_id, p, *args)
     cols = list(XY_OUTPUTS)
@@ -79,9 +60,9 @@ def test_forces_only_path_equals_the_full_kernel_bit_for_bit(name, model_id, p):
     assert not xy[:, skipped].any()
 
 
-def test_shortcut_variants_change_the_forces():
+def test_shortcut_variants_change_the_forces(tire_grid):
     """The variants above really exercise other branches (their forces differ from the sample file's)."""
-    args = grid(2000)
+    args = tire_grid(2000)
     base = tire_evaluate(*_mf(), *args)
     for index in (LMUV, PKY5):
         value = 0.2 if index == LMUV else 0.0
@@ -89,14 +70,14 @@ def test_shortcut_variants_change_the_forces():
         assert not np.array_equal(other[:, list(XY_OUTPUTS)], base[:, list(XY_OUTPUTS)])
 
 
-def test_unknown_model_id_gives_nan():
-    out = tire_evaluate_xy(99, np.zeros(400), *(a[:3] for a in grid(10)))
+def test_unknown_model_id_gives_nan(tire_grid):
+    out = tire_evaluate_xy(99, np.zeros(400), *(a[:3] for a in tire_grid(10)))
     assert np.isnan(out).all()
 
 
-def test_forces_only_path_of_a_tir_read_from_disk():
+def test_forces_only_path_of_a_tir_read_from_disk(tire_grid):
     """The packed vector of the library file goes through the same path (pack_mf directly)."""
     p = pack_mf(read_tir(TIR))
-    args = grid(500)
+    args = tire_grid(500)
     np.testing.assert_array_equal(tire_evaluate_xy(TIRE_MF, p, *args)[:, list(XY_OUTPUTS)],
                                   tire_evaluate(TIRE_MF, p, *args)[:, list(XY_OUTPUTS)])

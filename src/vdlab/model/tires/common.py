@@ -52,6 +52,24 @@ OUT_CONTACT_LENGTH = 14  # contact patch length 2a [m] (Magic Formula only, else
 OUT_LOADED_RADIUS = 15  # loaded radius from the load [m] (Magic Formula only, else 0)
 TIRE_NOUT = 16
 
+# The lane block: four tires side by side in one float64 array of LANE_SIZE,
+# row r of lane w at index r * LANES + w. Rows 0 .. TIRE_NPAR-1 hold each
+# lane's coefficients (p), then one row per input, then the TIRE_NOUT outputs.
+# Coefficients, inputs and outputs share one array so that a compiled loop
+# over the lanes has no possible aliasing and can run as one vector loop.
+LANES = 4
+LANE_FZ = TIRE_NPAR
+LANE_KAPPA = TIRE_NPAR + 1
+LANE_ALPHA = TIRE_NPAR + 2
+LANE_GAMMA = TIRE_NPAR + 3
+LANE_VX = TIRE_NPAR + 4
+LANE_OMEGA = TIRE_NPAR + 5
+LANE_PRESSURE = TIRE_NPAR + 6
+LANE_MU = TIRE_NPAR + 7
+LANE_OUT = TIRE_NPAR + 8  # first output row (OUT_* follow in order)
+LANE_ROWS = LANE_OUT + TIRE_NOUT
+LANE_SIZE = LANE_ROWS * LANES
+
 
 @jit
 def approximate_rolling_radius(r0, kz, fz):

@@ -12,6 +12,12 @@ residual moment, relaxation lengths, My and the Magic Formula geometry are
 left at 0. The relaxation lengths at the static load come from
 ``tire_forces`` once, when the vehicle is packed.
 
+``tire_forces_lanes_xy`` is the vehicle loop's call: the four wheels at once
+through a lane block (``common.LANES``; coefficients loaded once per run by
+``load_tire_lanes``), one vector evaluation when all four tires are Magic
+Formula tires, tire by tire otherwise; equal bit for bit to
+``tire_forces_xy``.
+
 The Magic Formula kernel lives in ``mf61.py``. Numba's on-disk cache does not
 track changes in called kernels of other modules: after editing a model
 kernel, clear the ``__pycache__`` index files of its callers.
@@ -23,14 +29,17 @@ import numpy as np
 
 from vdlab.jit import jit
 from vdlab.model.tires.common import (
-    OUT_FX, OUT_FY, OUT_MUX, OUT_MUY, OUT_MX, OUT_MZ, OUT_RE, TIRE_DUGOFF, TIRE_MF, TIRE_NOUT, TIRE_PACEJKA89,
+    LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_VX, LANES,
+    OUT_FX, OUT_FY, OUT_MUX, OUT_MUY, OUT_MX, OUT_MZ, OUT_RE, TIRE_DUGOFF, TIRE_MF, TIRE_NOUT, TIRE_NPAR,
+    TIRE_PACEJKA89,
 )
 from vdlab.model.tires.dugoff import dugoff_forces, dugoff_forces_xy
 from vdlab.model.tires.pacejka89 import pacejka89_forces, pacejka89_forces_xy
 
-__all__ = ["tire_forces", "tire_forces_xy", "tire_evaluate", "tire_evaluate_xy", "XY_OUTPUTS"]
+__all__ = ["tire_forces", "tire_forces_xy", "tire_forces_lanes_xy", "load_tire_lanes", "tire_evaluate",
+           "tire_evaluate_xy", "XY_OUTPUTS"]
 
-from vdlab.model.tires.mf61 import mf_forces, mf_forces_xy
+from vdlab.model.tires.mf61 import mf_evaluate_into, mf_forces, mf_forces_lanes_xy, mf_forces_xy
 
 # the outputs tire_forces_xy fills (the others are 0)
 XY_OUTPUTS = (OUT_FX, OUT_FY, OUT_MZ, OUT_MX, OUT_MUX, OUT_MUY, OUT_RE)
@@ -65,6 +74,37 @@ def tire_forces_xy(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu
 
 
 @jit
+def load_tire_lanes(tire_p, lanes):
+    """Wheel w's coefficients ``tire_p[w]`` into lane w of the lane block ``lanes`` (once per run)."""
+    for w in range(LANES):
+        for k in range(TIRE_NPAR):
+            lanes[k * LANES + w] = tire_p[w, k]
+
+
+@jit
+def tire_forces_lanes_xy(tire_model, tire_p, lanes, out):
+    """``tire_forces_xy`` for the four wheels, inputs and outputs in the lane block ``lanes``.
+
+    Four Magic Formula tires run as one vector evaluation
+    (:func:`vdlab.model.tires.mf61.mf_forces_lanes_xy`, the coefficients
+    loaded by :func:`load_tire_lanes`); any other mix of models runs wheel by
+    wheel through ``tire_forces_xy`` with ``out`` (float64[TIRE_NOUT]) as
+    scratch. Both give the same numbers bit for bit.
+    """
+    if tire_model[0] == TIRE_MF and tire_model[1] == TIRE_MF and tire_model[2] == TIRE_MF \
+            and tire_model[3] == TIRE_MF:
+        mf_forces_lanes_xy(lanes)
+        return
+    for w in range(LANES):
+        tire_forces_xy(tire_model[w], tire_p[w], lanes[LANE_FZ * LANES + w], lanes[LANE_KAPPA * LANES + w],
+                       lanes[LANE_ALPHA * LANES + w], lanes[LANE_GAMMA * LANES + w], lanes[LANE_VX * LANES + w],
+                       lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w],
+                       out)
+        for k in range(TIRE_NOUT):
+            lanes[(LANE_OUT + k) * LANES + w] = out[k]
+
+
+@jit
 def tire_evaluate_xy(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road):
     """``tire_forces_xy`` over 1-D arrays of equal length N; returns an (N, TIRE_NOUT) array."""
     n = fz.shape[0]
@@ -79,9 +119,15 @@ def tire_evaluate_xy(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, 
 
 @jit
 def tire_evaluate(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road):
-    """Evaluate over 1-D arrays of equal length N; returns an (N, TIRE_NOUT) array."""
+    """Evaluate over 1-D arrays of equal length N; returns an (N, TIRE_NOUT) array.
+
+    The Magic Formula runs four points at a time through its lane kernel.
+    """
     n = fz.shape[0]
     res = np.zeros((n, TIRE_NOUT))
+    if model_id == TIRE_MF:
+        mf_evaluate_into(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, res)
+        return res
     buf = np.zeros(TIRE_NOUT)
     for i in range(n):
         tire_forces(model_id, p, fz[i], kappa[i], alpha[i], gamma[i], vx[i], omega[i],

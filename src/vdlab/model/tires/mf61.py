@@ -38,6 +38,16 @@ and ``MF_OUT_RL`` (loaded radius [m]).
 ``mf_forces_xy`` is the same kernel stopped after what the vehicle loop reads
 (Fx, Fy, Mz, Mx, mux, muy, Re): My (two powers), the relaxation lengths, the
 contact length and the loaded radius are skipped.
+
+``mf_forces_lanes_xy`` and ``mf_forces_lanes`` evaluate four tires at once
+from a lane block (``common.LANES``), equal bit for bit to the one-tire
+kernels. The forces part ``_mf_forces`` is written for the loop vectorizer:
+no branches (both the MF 6.1 and 5.2 terms and the camber-free Fy0 are
+computed and selected; an unloaded tire is evaluated at FNOMIN and its
+outputs zeroed), no coefficient read inside a select, no ``x ** 2``, and the
+elementary functions of :mod:`vdlab.model.tires.elementary` (inlined
+arithmetic instead of C-library calls). ``_mf_extras`` (My, relaxation
+lengths, geometry) stays scalar.
 """
 
 from __future__ import annotations
@@ -49,12 +59,15 @@ import numpy as np
 from vdlab.errors import InputError, Problem
 from vdlab.io.tir import TirFile
 from vdlab.jit import jit
+from vdlab.model.tires import elementary as em
 from vdlab.model.tires.common import (
-    OUT_FX, OUT_FY, OUT_KXK, OUT_KYA, OUT_MUX, OUT_MUY, OUT_MX, OUT_MY, OUT_MZ, OUT_MZR,
+    LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_SIZE,
+    LANE_VX, LANES, OUT_FX, OUT_FY, OUT_KXK, OUT_KYA, OUT_MUX, OUT_MUY, OUT_MX, OUT_MY, OUT_MZ, OUT_MZR,
     OUT_RE, OUT_SIGMA_X, OUT_SIGMA_Y, OUT_TRAIL, TIRE_NOUT, TIRE_NPAR,
 )
 
-__all__ = ["pack_mf", "mf_forces", "mf_forces_xy", "mf_evaluate", "mf_nominal", "MF_OUT_TWO_A", "MF_OUT_RL"]
+__all__ = ["pack_mf", "mf_forces", "mf_forces_xy", "mf_forces_lanes", "mf_forces_lanes_xy", "mf_evaluate_into",
+           "mf_evaluate", "mf_nominal", "MF_OUT_TWO_A", "MF_OUT_RL"]
 
 MF_OUT_TWO_A = 14  # contact patch length 2a [m] (A3.9 / Besselink eq. 9)
 MF_OUT_RL = 15  # loaded radius [m] (A3.3)
@@ -250,28 +263,21 @@ def mf_nominal(tir: TirFile) -> dict[str, float]:
 
 # ------------------------------------------------------------------- kernel
 EPS = 1e-6  # epsilon_x, epsilon_y, epsilon_K, epsilon_V of the book (4.E6a, 4.E16, 4.E26, 4.E39)
+_inline = jit(forceinline=True)
 
 
-@jit
-def _sgn(x):
-    """sgn with sgn(0) = +1 (keeps denominators away from zero)."""
-    return 1.0 if x >= 0.0 else -1.0
-
-
-@jit
+@_inline
 def _mf_curve(b, c, d, e, x):
     """The Magic Formula D sin(C atan(Bx - E (Bx - atan Bx))) (4.E9, 4.E19)."""
     bx = b * x
-    return d * math.sin(c * math.atan(bx - e * (bx - math.atan(bx))))
+    return d * em.sin(c * em.atan(bx - e * (bx - em.atan(bx))))
 
 
-@jit
+@_inline
 def _weight(b, c, e, x):
-    """Combined-slip weighting cos(C atan(Bx - E (Bx - atan Bx))) (4.E51, 4.E59)."""
-    if x == 0.0:
-        return 1.0  # cos(C atan(0)) exactly, without three calls (files with RHX1 = 0, RHY1 = RHY2 = 0)
+    """Combined-slip weighting cos(C atan(Bx - E (Bx - atan Bx))) (4.E51, 4.E59); exactly 1 at x = 0."""
     bx = b * x
-    return math.cos(c * math.atan(bx - e * (bx - math.atan(bx))))
+    return em.cos(c * em.atan(bx - e * (bx - em.atan(bx))))
 
 
 @jit
@@ -287,7 +293,8 @@ def mf_forces(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
     pressure [Pa] (<= 0: INFLPRES); mu_road : road friction scaling [-].
     out : float64[TIRE_NOUT]  written in place (see ``common`` and MF_OUT_*).
     """
-    _mf_kernel(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, True)
+    _mf_forces(p, 0, 1, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, 0, 1, True)
+    _mf_extras(p, 0, 1, fz, gamma, vx, omega, pressure, out, 0, 1)
 
 
 @jit
@@ -298,207 +305,293 @@ def mf_forces_xy(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
     bit); My, the relaxation lengths, the contact length and the loaded radius
     are skipped, and their slots (with Kxk, Kya, trail, Mzr) are left at 0.
     """
-    _mf_kernel(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, False)
+    _mf_forces(p, 0, 1, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, 0, 1, False)
 
 
 @jit
-def _mf_kernel(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, full):
-    """Body of :func:`mf_forces` (``full``) and :func:`mf_forces_xy` (not ``full``)."""
-    for i in range(TIRE_NOUT):
-        out[i] = 0.0
-    mf52 = p[FITTYP] < 60.0
-    r0 = p[UNLOADED_RADIUS]
-    fz0 = p[FNOMIN]
-    v0 = p[LONGVL]
-    press = pressure if pressure > 0.0 else p[INFLPRES]
-    dpi = 0.0 if mf52 else (press - p[NOMPRES]) / p[NOMPRES]  # 4.E2b
-    romega = r0 * (p[Q_RE0] + p[Q_V1] * (omega * r0 / v0) ** 2)  # free radius, Besselink eq. 1
-    cz = p[VERTICAL_STIFFNESS] * (1.0 + p[PFZ1] * dpi)  # vertical stiffness with pressure, Besselink eq. 5
-    if not fz > 0.0:
-        out[OUT_RE] = romega
-        if full:
-            out[MF_OUT_RL] = romega
-        return
-    mu = max(mu_road, 0.0)
-    fz0p = p[LFZO] * fz0  # 4.E1
+def mf_forces_lanes_xy(lanes):
+    """:func:`mf_forces_xy` for the four tires of a lane block at once (layout: ``common.LANES``).
+
+    Reads each lane's coefficients and inputs from ``lanes`` and writes its
+    outputs there, equal bit for bit to :func:`mf_forces_xy`. The compiler
+    runs the four lanes in one vector register: the kernel is branch-free,
+    its elementary functions are inlined arithmetic, and every value lives in
+    the one array, so the lanes are provably independent.
+    """
+    for w in range(LANES):
+        _mf_forces(lanes, w, LANES, lanes[LANE_FZ * LANES + w], lanes[LANE_KAPPA * LANES + w],
+                   lanes[LANE_ALPHA * LANES + w], lanes[LANE_GAMMA * LANES + w], lanes[LANE_VX * LANES + w],
+                   lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w],
+                   lanes, LANE_OUT * LANES + w, LANES, False)
+
+
+@jit
+def mf_forces_lanes(lanes):
+    """:func:`mf_forces` for the four lanes of ``lanes``: the forces vectorized, then the rest lane by lane."""
+    for w in range(LANES):
+        _mf_forces(lanes, w, LANES, lanes[LANE_FZ * LANES + w], lanes[LANE_KAPPA * LANES + w],
+                   lanes[LANE_ALPHA * LANES + w], lanes[LANE_GAMMA * LANES + w], lanes[LANE_VX * LANES + w],
+                   lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w],
+                   lanes, LANE_OUT * LANES + w, LANES, True)
+    for w in range(LANES):
+        _mf_extras(lanes, w, LANES, lanes[LANE_FZ * LANES + w], lanes[LANE_GAMMA * LANES + w],
+                   lanes[LANE_VX * LANES + w], lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w],
+                   lanes, LANE_OUT * LANES + w, LANES)
+
+
+@jit(inline="always")
+def _mf_forces(C, c0, cs, fz_in, kappa, alpha, gamma, vx, omega, pressure, mu_road, O, o0, os, full):
+    """Fx, Fy, Mz, Mx, mux, muy, Re (and with ``full`` Kxk, Kya, trail, Mzr) into ``O``; the other slots 0.
+
+    Coefficient k is ``C[c0 + cs k]``, output k goes to ``O[o0 + os k]``: a
+    plain vector and ``out`` have cs = os = 1, a lane block its lane's offset
+    and a stride of LANES.
+
+    Branch-free (selects only) so that it vectorizes across lanes: both
+    versions (MF 6.1 and 5.2) and the camber-free lateral force are always
+    computed and the right one selected; an unloaded tire is computed at the
+    nominal load and its outputs replaced by 0 at the end.
+    """
+    def p(k):  # coefficient k of this tire: C[c0 + cs k]
+        return C[c0 + cs * k]
+
+    mf52 = p(FITTYP) < 60.0
+    r0 = p(UNLOADED_RADIUS)
+    fz0 = p(FNOMIN)
+    v0 = p(LONGVL)
+    # (the coefficients are read outside the selects: a load inside one would stop the vectorizer)
+    inflpres, nompres = p(INFLPRES), p(NOMPRES)
+    press = pressure if pressure > 0.0 else inflpres
+    dpi_61 = (press - nompres) / nompres
+    dpi = 0.0 if mf52 else dpi_61  # 4.E2b
+    romega = r0 * (p(Q_RE0) + p(Q_V1) * em.sq(omega * r0 / v0))  # free radius, Besselink eq. 1
+    cz = p(VERTICAL_STIFFNESS) * (1.0 + p(PFZ1) * dpi)  # vertical stiffness with pressure, Besselink eq. 5
+    loaded = fz_in > 0.0  # false for NaN too
+    fz = fz_in if loaded else fz0
+    mu = em.fmax(mu_road, 0.0)
+    fz0p = p(LFZO) * fz0  # 4.E1
     dfz = (fz - fz0p) / fz0p  # 4.E2a
-    sv = _sgn(vx)
-    ta = math.tan(alpha)
+    sv = em.sgn(vx)
+    ta = em.tan(alpha)
     alpha_s = ta * sv  # 4.E3
-    gamma_s = math.sin(gamma)  # 4.E4
+    gamma_s = em.sin(gamma)  # 4.E4
     gs2 = gamma_s * gamma_s
     vsy = ta * abs(vx)  # lateral slip speed, Vcy = Vsy (book p. 67)
-    vc = math.sqrt(vx * vx + vsy * vsy)
+    vc = em.sqrt(vx * vx + vsy * vsy)
     cos_ap = vx / (vc + EPS)  # 4.E6 cos(alpha')
-    lmu_den = 1.0  # 1 + LMUV Vs / V0, exactly 1 without a speed decay of friction (LMUV = 0)
-    if p[LMUV] != 0.0:
-        vsx = -kappa * abs(vx)  # 4.E5
-        vs = math.sqrt(vsx * vsx + vsy * vsy)
-        lmu_den = 1.0 + p[LMUV] * vs / v0
-    lmux = p[LMUX] * mu / lmu_den  # 4.E7 (lambda'_mu = lambda*_mu, 4.E8 with A_mu = 1)
-    lmuy = p[LMUY] * mu / lmu_den  # 4.E7
-    lmuy_div = max(lmuy, EPS)  # LKY / LMUY* in 4.E40, 4.E45 stays finite on a frictionless road
+    vsx = -kappa * abs(vx)  # 4.E5
+    vs = em.sqrt(vsx * vsx + vsy * vsy)
+    # 1 + LMUV Vs / V0, exactly 1 without a speed decay of friction (LMUV = 0)
+    lmuv = p(LMUV)
+    lmu_decay = 1.0 + lmuv * vs / v0
+    lmu_den = lmu_decay if lmuv != 0.0 else 1.0
+    lmux = p(LMUX) * mu / lmu_den  # 4.E7 (lambda'_mu = lambda*_mu, 4.E8 with A_mu = 1)
+    lmuy = p(LMUY) * mu / lmu_den  # 4.E7
+    lmuy_div = em.fmax(lmuy, EPS)  # LKY / LMUY* in 4.E40, 4.E45 stays finite on a frictionless road
 
     # pure longitudinal slip, 4.E9-4.E18
-    cx = p[PCX1] * p[LCX]  # 4.E11
-    mux = (p[PDX1] + p[PDX2] * dfz) * (1.0 + p[PPX3] * dpi + p[PPX4] * dpi**2) * (1.0 - p[PDX3] * gamma**2) * lmux  # 4.E13
+    cx = p(PCX1) * p(LCX)  # 4.E11
+    mux = (p(PDX1) + p(PDX2) * dfz) * (1.0 + p(PPX3) * dpi + p(PPX4) * em.sq(dpi)) * (1.0 - p(PDX3) * em.sq(gamma)) * lmux  # 4.E13
     dx = mux * fz  # 4.E12
-    kxk = fz * (p[PKX1] + p[PKX2] * dfz) * math.exp(p[PKX3] * dfz) * (1.0 + p[PPX1] * dpi + p[PPX2] * dpi**2) * p[LKX]  # 4.E15
-    bx = kxk / (cx * dx + EPS * _sgn(dx))  # 4.E16
-    kx = kappa + (p[PHX1] + p[PHX2] * dfz) * p[LHX]  # 4.E10, 4.E17
-    svx = fz * (p[PVX1] + p[PVX2] * dfz) * p[LVX] * lmux  # 4.E18
-    ex = min((p[PEX1] + p[PEX2] * dfz + p[PEX3] * dfz**2) * (1.0 - p[PEX4] * _sgn(kx)) * p[LEX], 1.0)  # 4.E14
+    kxk = fz * (p(PKX1) + p(PKX2) * dfz) * em.exp(p(PKX3) * dfz) * (1.0 + p(PPX1) * dpi + p(PPX2) * em.sq(dpi)) * p(LKX)  # 4.E15
+    bx = kxk / (cx * dx + EPS * em.sgn(dx))  # 4.E16
+    kx = kappa + (p(PHX1) + p(PHX2) * dfz) * p(LHX)  # 4.E10, 4.E17
+    svx = fz * (p(PVX1) + p(PVX2) * dfz) * p(LVX) * lmux  # 4.E18
+    ex = em.fmin((p(PEX1) + p(PEX2) * dfz + p(PEX3) * em.sq(dfz)) * (1.0 - p(PEX4) * em.sgn(kx)) * p(LEX), 1.0)  # 4.E14
     fx0 = (_mf_curve(bx, cx, dx, ex, kx) + svx) * sv  # 4.E9
 
     # pure lateral slip, 4.E19-4.E30
-    pky2g = p[PKY2] + p[PKY5] * gs2
-    sin_ky = math.sin(p[PKY4] * math.atan(fz / fz0p / (pky2g * (1.0 + p[PPY2] * dpi))))
-    kya = p[PKY1] * fz0p * (1.0 + p[PPY1] * dpi) * (1.0 - p[PKY3] * abs(gamma_s)) * p[LKY] * sin_ky  # 4.E25
-    kya_p = kya + EPS * _sgn(kya)  # 4.E39
-    svyg = fz * (p[PVY3] + p[PVY4] * dfz) * gamma_s * p[LKYC] * lmuy  # 4.E28
-    shy0 = (p[PHY1] + p[PHY2] * dfz) * p[LHY]  # 4.E27, camber-free part
-    if mf52:
-        shy = shy0 + p[PHY3] * gamma_s * p[LKYC]  # MF 5.2 horizontal shift
-    else:
-        kyg0 = fz * (p[PKY6] + p[PKY7] * dfz) * (1.0 + p[PPY5] * dpi) * p[LKYC]  # 4.E30
-        shy = shy0 + (kyg0 * gamma_s - svyg) / kya_p  # 4.E27
-    svy0 = fz * (p[PVY1] + p[PVY2] * dfz) * p[LVY] * lmuy  # 4.E29, camber-free part
+    pky2g = p(PKY2) + p(PKY5) * gs2
+    sin_ky = em.sin(p(PKY4) * em.atan(fz / fz0p / (pky2g * (1.0 + p(PPY2) * dpi))))
+    kya = p(PKY1) * fz0p * (1.0 + p(PPY1) * dpi) * (1.0 - p(PKY3) * abs(gamma_s)) * p(LKY) * sin_ky  # 4.E25
+    kya_p = kya + EPS * em.sgn(kya)  # 4.E39
+    svyg = fz * (p(PVY3) + p(PVY4) * dfz) * gamma_s * p(LKYC) * lmuy  # 4.E28
+    shy0 = (p(PHY1) + p(PHY2) * dfz) * p(LHY)  # 4.E27, camber-free part
+    kyg0 = fz * (p(PKY6) + p(PKY7) * dfz) * (1.0 + p(PPY5) * dpi) * p(LKYC)  # 4.E30
+    shy_52 = shy0 + p(PHY3) * gamma_s * p(LKYC)  # MF 5.2 horizontal shift
+    shy_61 = shy0 + (kyg0 * gamma_s - svyg) / kya_p  # 4.E27
+    shy = shy_52 if mf52 else shy_61
+    svy0 = fz * (p(PVY1) + p(PVY2) * dfz) * p(LVY) * lmuy  # 4.E29, camber-free part
     svy = svy0 + svyg  # 4.E29
     ay = alpha_s + shy  # 4.E20
-    cy = p[PCY1] * p[LCY]  # 4.E21
-    muy0 = (p[PDY1] + p[PDY2] * dfz) * (1.0 + p[PPY3] * dpi + p[PPY4] * dpi**2) * lmuy  # 4.E23 at gamma = 0
-    muy = muy0 * (1.0 - p[PDY3] * gs2)  # 4.E23
+    cy = p(PCY1) * p(LCY)  # 4.E21
+    muy0 = (p(PDY1) + p(PDY2) * dfz) * (1.0 + p(PPY3) * dpi + p(PPY4) * em.sq(dpi)) * lmuy  # 4.E23 at gamma = 0
+    muy = muy0 * (1.0 - p(PDY3) * gs2)  # 4.E23
     dy = muy * fz  # 4.E22
-    ey = min((p[PEY1] + p[PEY2] * dfz) * (1.0 + p[PEY5] * gs2 - (p[PEY3] + p[PEY4] * gamma_s) * _sgn(ay)) * p[LEY], 1.0)  # 4.E24
-    by = kya / (cy * dy + EPS * _sgn(dy))  # 4.E26
+    ey = em.fmin((p(PEY1) + p(PEY2) * dfz) * (1.0 + p(PEY5) * gs2 - (p(PEY3) + p(PEY4) * gamma_s) * em.sgn(ay)) * p(LEY), 1.0)  # 4.E24
+    by = kya / (cy * dy + EPS * em.sgn(dy))  # 4.E26
     fy0 = (_mf_curve(by, cy, dy, ey, ay) + svy) * sv  # 4.E19
 
-    # Fy0 at gamma = 0 for the aligning moment Mz' (4.E32, 4.E74)
-    if gamma_s == 0.0:
-        fy0g0 = fy0
-    else:
-        if pky2g != p[PKY2]:  # the camber term of the stiffness peak changes the sine (PKY5 != 0)
-            sin_ky = math.sin(p[PKY4] * math.atan(fz / fz0p / (p[PKY2] * (1.0 + p[PPY2] * dpi))))
-        kya0 = p[PKY1] * fz0p * (1.0 + p[PPY1] * dpi) * p[LKY] * sin_ky  # 4.E25, gamma = 0
-        ay0 = alpha_s + shy0  # 4.E20, gamma = 0
-        ey0 = min((p[PEY1] + p[PEY2] * dfz) * (1.0 - p[PEY3] * _sgn(ay0)) * p[LEY], 1.0)  # 4.E24, gamma = 0
-        dy0 = muy0 * fz  # 4.E22, gamma = 0
-        by0 = kya0 / (cy * dy0 + EPS * _sgn(dy0))  # 4.E26, gamma = 0
-        fy0g0 = (_mf_curve(by0, cy, dy0, ey0, ay0) + svy0) * sv  # 4.E19, gamma = 0
+    # Fy0 at gamma = 0 for the aligning moment Mz' (4.E32, 4.E74); equal to fy0 bit for bit when gamma = 0
+    sin_ky0 = em.sin(p(PKY4) * em.atan(fz / fz0p / (p(PKY2) * (1.0 + p(PPY2) * dpi))))
+    kya0 = p(PKY1) * fz0p * (1.0 + p(PPY1) * dpi) * p(LKY) * sin_ky0  # 4.E25, gamma = 0
+    ay0 = alpha_s + shy0  # 4.E20, gamma = 0
+    ey0 = em.fmin((p(PEY1) + p(PEY2) * dfz) * (1.0 - p(PEY3) * em.sgn(ay0)) * p(LEY), 1.0)  # 4.E24, gamma = 0
+    dy0 = muy0 * fz  # 4.E22, gamma = 0
+    by0 = kya0 / (cy * dy0 + EPS * em.sgn(dy0))  # 4.E26, gamma = 0
+    fy0g0 = (_mf_curve(by0, cy, dy0, ey0, ay0) + svy0) * sv  # 4.E19, gamma = 0
+    fy0g0 = fy0 if gamma_s == 0.0 else fy0g0
 
     # combined slip, 4.E50-4.E67
-    exa = min(p[REX1] + p[REX2] * dfz, 1.0)  # 4.E56
-    bxa = (p[RBX1] + p[RBX3] * gs2) / math.sqrt(1.0 + (p[RBX2] * kappa) ** 2) * p[LXAL]  # 4.E54, cos(atan x) = 1/sqrt(1+x^2)
-    gxa = _weight(bxa, p[RCX1], exa, alpha_s + p[RHX1]) / _weight(bxa, p[RCX1], exa, p[RHX1])  # 4.E51-4.E53, 4.E55, 4.E57
+    exa = em.fmin(p(REX1) + p(REX2) * dfz, 1.0)  # 4.E56
+    bxa = (p(RBX1) + p(RBX3) * gs2) / em.sqrt(1.0 + em.sq(p(RBX2) * kappa)) * p(LXAL)  # 4.E54, cos(atan x) = 1/sqrt(1+x^2)
+    gxa = _weight(bxa, p(RCX1), exa, alpha_s + p(RHX1)) / _weight(bxa, p(RCX1), exa, p(RHX1))  # 4.E51-4.E53, 4.E55, 4.E57
     fx = gxa * fx0  # 4.E50
-    dvyk = muy * fz * (p[RVY1] + p[RVY2] * dfz + p[RVY3] * gamma_s) / math.sqrt(1.0 + (p[RVY4] * alpha_s) ** 2)  # 4.E67
-    svyk = dvyk * math.sin(p[RVY5] * math.atan(p[RVY6] * kappa)) * p[LVYKA]  # 4.E66
-    shyk = p[RHY1] + p[RHY2] * dfz  # 4.E65
-    eyk = min(p[REY1] + p[REY2] * dfz, 1.0)  # 4.E64
-    byk = (p[RBY1] + p[RBY4] * gs2) / math.sqrt(1.0 + (p[RBY2] * (alpha_s - p[RBY3])) ** 2) * p[LYKA]  # 4.E62
-    gyk = _weight(byk, p[RCY1], eyk, kappa + shyk) / _weight(byk, p[RCY1], eyk, shyk)  # 4.E59-4.E61, 4.E63
+    dvyk = muy * fz * (p(RVY1) + p(RVY2) * dfz + p(RVY3) * gamma_s) / em.sqrt(1.0 + em.sq(p(RVY4) * alpha_s))  # 4.E67
+    svyk = dvyk * em.sin(p(RVY5) * em.atan(p(RVY6) * kappa)) * p(LVYKA)  # 4.E66
+    shyk = p(RHY1) + p(RHY2) * dfz  # 4.E65
+    eyk = em.fmin(p(REY1) + p(REY2) * dfz, 1.0)  # 4.E64
+    byk = (p(RBY1) + p(RBY4) * gs2) / em.sqrt(1.0 + em.sq(p(RBY2) * (alpha_s - p(RBY3)))) * p(LYKA)  # 4.E62
+    gyk = _weight(byk, p(RCY1), eyk, kappa + shyk) / _weight(byk, p(RCY1), eyk, shyk)  # 4.E59-4.E61, 4.E63
     fy = gyk * fy0 + svyk  # 4.E58
 
     # overturning moment, Besselink eq. A47 (TNO MF 6.1 form)
-    mx = (r0 * fz * p[LMX] * (p[QSX1] * p[LVMX] - p[QSX2] * gamma * (1.0 + p[PPMX1] * dpi) + p[QSX3] * fy / fz0
-                              + p[QSX4] * math.cos(p[QSX5] * math.atan((p[QSX6] * fz / fz0) ** 2))
-                              * math.sin(p[QSX7] * gamma + p[QSX8] * math.atan(p[QSX9] * fy / fz0))
-                              + p[QSX10] * math.atan(p[QSX11] * fz / fz0) * gamma)
-          + r0 * p[LMX] * (fy * (p[QSX13] + p[QSX14] * abs(gamma)) - fz * p[QSX12] * gamma * abs(gamma)))
+    mx = (r0 * fz * p(LMX) * (p(QSX1) * p(LVMX) - p(QSX2) * gamma * (1.0 + p(PPMX1) * dpi) + p(QSX3) * fy / fz0
+                              + p(QSX4) * em.cos(p(QSX5) * em.atan(em.sq(p(QSX6) * fz / fz0)))
+                              * em.sin(p(QSX7) * gamma + p(QSX8) * em.atan(p(QSX9) * fy / fz0))
+                              + p(QSX10) * em.atan(p(QSX11) * fz / fz0) * gamma)
+          + r0 * p(LMX) * (fy * (p(QSX13) + p(QSX14) * abs(gamma)) - fz * p(QSX12) * gamma * abs(gamma)))
 
     # aligning moment, 4.E31-4.E47 and 4.E71-4.E78 (A54-A56 for the equivalent slip angles)
     ar = alpha_s + shy + svy / kya_p  # 4.E37, 4.E38
-    at = alpha_s + p[QHZ1] + p[QHZ2] * dfz + (p[QHZ3] + p[QHZ4] * dfz) * gamma_s  # 4.E34, 4.E35
-    bt = ((p[QBZ1] + p[QBZ2] * dfz + p[QBZ3] * dfz**2) * (1.0 + p[QBZ4] * gamma + p[QBZ5] * abs(gamma))
-          * p[LKY] / lmuy_div)  # A58
-    ct = p[QCZ1]  # 4.E41
-    dt = ((p[QDZ1] + p[QDZ2] * dfz) * (1.0 - p[PPZ1] * dpi) * (1.0 + p[QDZ3] * gamma + p[QDZ4] * gamma**2)
-          * fz * (r0 / fz0p) * p[LTR])  # A60
-    et = min((p[QEZ1] + p[QEZ2] * dfz + p[QEZ3] * dfz**2)
-             * (1.0 + (p[QEZ4] + p[QEZ5] * gamma_s) * (2.0 / math.pi) * math.atan(bt * ct * at)), 1.0)  # 4.E44
-    br = p[QBZ9] * p[LKY] / lmuy_div + p[QBZ10] * by * cy  # 4.E45
-    dr = (fz * r0 * ((p[QDZ6] + p[QDZ7] * dfz) * p[LRES]
-                     + ((p[QDZ8] + p[QDZ9] * dfz) * (1.0 + p[PPZ2] * dpi) + (p[QDZ10] + p[QDZ11] * dfz) * abs(gamma_s))
-                     * gamma_s * p[LKZC]) * lmuy * sv * math.cos(alpha_s))  # 4.E47
-    ratio2 = (kxk / kya_p * kappa) ** 2
-    ar_eq = math.atan(math.sqrt(math.tan(ar) ** 2 + ratio2)) * _sgn(ar)  # A54
-    at_eq = math.atan(math.sqrt(math.tan(at) ** 2 + ratio2)) * _sgn(at)  # A55
-    s = r0 * (p[SSZ1] + p[SSZ2] * fy / fz0 + (p[SSZ3] + p[SSZ4] * dfz) * gamma) * p[LS]  # A56
+    at = alpha_s + p(QHZ1) + p(QHZ2) * dfz + (p(QHZ3) + p(QHZ4) * dfz) * gamma_s  # 4.E34, 4.E35
+    bt = ((p(QBZ1) + p(QBZ2) * dfz + p(QBZ3) * em.sq(dfz)) * (1.0 + p(QBZ4) * gamma + p(QBZ5) * abs(gamma))
+          * p(LKY) / lmuy_div)  # A58
+    ct = p(QCZ1)  # 4.E41
+    dt = ((p(QDZ1) + p(QDZ2) * dfz) * (1.0 - p(PPZ1) * dpi) * (1.0 + p(QDZ3) * gamma + p(QDZ4) * em.sq(gamma))
+          * fz * (r0 / fz0p) * p(LTR))  # A60
+    et = em.fmin((p(QEZ1) + p(QEZ2) * dfz + p(QEZ3) * em.sq(dfz))
+             * (1.0 + (p(QEZ4) + p(QEZ5) * gamma_s) * (2.0 / math.pi) * em.atan(bt * ct * at)), 1.0)  # 4.E44
+    br = p(QBZ9) * p(LKY) / lmuy_div + p(QBZ10) * by * cy  # 4.E45
+    dr = (fz * r0 * ((p(QDZ6) + p(QDZ7) * dfz) * p(LRES)
+                     + ((p(QDZ8) + p(QDZ9) * dfz) * (1.0 + p(PPZ2) * dpi) + (p(QDZ10) + p(QDZ11) * dfz) * abs(gamma_s))
+                     * gamma_s * p(LKZC)) * lmuy * sv * em.cos(alpha_s))  # 4.E47
+    ratio2 = em.sq(kxk / kya_p * kappa)
+    ar_eq = em.atan(em.sqrt(em.sq(em.tan(ar)) + ratio2)) * em.sgn(ar)  # A54
+    at_eq = em.atan(em.sqrt(em.sq(em.tan(at)) + ratio2)) * em.sgn(at)  # A55
+    s = r0 * (p(SSZ1) + p(SSZ2) * fy / fz0 + (p(SSZ3) + p(SSZ4) * dfz) * gamma) * p(LS)  # A56
     trail = _weight(bt, ct, et, at_eq) * dt * cos_ap  # 4.E73
-    mzr = dr / math.sqrt(1.0 + (br * ar_eq) ** 2)  # 4.E75, Cr = 1: cos(atan x) = 1/sqrt(1+x^2)
-    if mf52:
-        mz = -trail * (fy - svyk) + mzr + s * fx  # MF 5.2
-    else:
-        mz = -trail * gyk * fy0g0 + mzr + s * fx  # 4.E71, 4.E72, 4.E74
+    mzr = dr / em.sqrt(1.0 + em.sq(br * ar_eq))  # 4.E75, Cr = 1: cos(atan x) = 1/sqrt(1+x^2)
+    mz_52 = -trail * (fy - svyk) + mzr + s * fx  # MF 5.2
+    mz_61 = -trail * gyk * fy0g0 + mzr + s * fx  # 4.E71, 4.E72, 4.E74
+    mz = mz_52 if mf52 else mz_61
+    # effective rolling radius, Besselink eq. 7 (the free radius without load)
+    re = romega - fz0 / cz * (p(DREFF) * em.atan(p(BREFF) * fz / fz0) + p(FREFF) * fz / fz0)
 
-    out[OUT_FX] = fx
-    out[OUT_FY] = fy
-    out[OUT_MZ] = mz
-    out[OUT_MX] = mx
-    out[OUT_MUX] = mux
-    out[OUT_MUY] = muy
-    # effective rolling radius, Besselink eq. 7
-    out[OUT_RE] = romega - fz0 / cz * (p[DREFF] * math.atan(p[BREFF] * fz / fz0) + p[FREFF] * fz / fz0)
-    if not full:
+    O[o0 + os * OUT_FX] = fx if loaded else 0.0
+    O[o0 + os * OUT_FY] = fy if loaded else 0.0
+    O[o0 + os * OUT_MZ] = mz if loaded else 0.0
+    O[o0 + os * OUT_MX] = mx if loaded else 0.0
+    O[o0 + os * OUT_MY] = 0.0
+    O[o0 + os * OUT_KXK] = kxk if loaded and full else 0.0
+    O[o0 + os * OUT_KYA] = kya if loaded and full else 0.0
+    O[o0 + os * OUT_MUX] = mux if loaded else 0.0
+    O[o0 + os * OUT_MUY] = muy if loaded else 0.0
+    O[o0 + os * OUT_TRAIL] = trail if loaded and full else 0.0
+    O[o0 + os * OUT_MZR] = mzr if loaded and full else 0.0
+    O[o0 + os * OUT_SIGMA_X] = 0.0
+    O[o0 + os * OUT_SIGMA_Y] = 0.0
+    O[o0 + os * OUT_RE] = re if loaded else romega
+    O[o0 + os * MF_OUT_TWO_A] = 0.0
+    O[o0 + os * MF_OUT_RL] = 0.0
+
+
+@jit
+def _mf_extras(C, c0, cs, fz, gamma, vx, omega, pressure, O, o0, os):
+    """My, relaxation lengths, contact length and loaded radius (after :func:`_mf_forces` with ``full``).
+
+    Indexing as in :func:`_mf_forces`; reads Fx, Fy, Kxk and Kya from ``O``. Not vectorized (powers, branches):
+    the vehicle loop does not use these outputs.
+    """
+    def p(k):  # coefficient k of this tire: C[c0 + cs k]
+        return C[c0 + cs * k]
+
+    mf52 = p(FITTYP) < 60.0
+    r0 = p(UNLOADED_RADIUS)
+    fz0 = p(FNOMIN)
+    v0 = p(LONGVL)
+    press = pressure if pressure > 0.0 else p(INFLPRES)
+    dpi = 0.0 if mf52 else (press - p(NOMPRES)) / p(NOMPRES)  # 4.E2b
+    romega = r0 * (p(Q_RE0) + p(Q_V1) * (omega * r0 / v0) ** 2)  # free radius, Besselink eq. 1
+    cz = p(VERTICAL_STIFFNESS) * (1.0 + p(PFZ1) * dpi)  # vertical stiffness with pressure, Besselink eq. 5
+    if not fz > 0.0:
+        O[o0 + os * MF_OUT_RL] = romega
         return
+    fz0p = p(LFZO) * fz0  # 4.E1
+    dfz = (fz - fz0p) / fz0p  # 4.E2a
+    fx, fy, kxk, kya = O[o0 + os * OUT_FX], O[o0 + os * OUT_FY], O[o0 + os * OUT_KXK], O[o0 + os * OUT_KYA]
 
     # rolling resistance moment
     vr = vx / v0
     if mf52:
-        my = -r0 * fz * p[LMY] * (p[QSY1] + p[QSY2] * fx / fz0 + p[QSY3] * abs(vr) + p[QSY4] * vr**4)  # MF 5.2
+        my = -r0 * fz * p(LMY) * (p(QSY1) + p(QSY2) * fx / fz0 + p(QSY3) * abs(vr) + p(QSY4) * vr**4)  # MF 5.2
     else:
-        my = (-r0 * fz0 * p[LMY] * (p[QSY1] + p[QSY2] * fx / fz0 + p[QSY3] * abs(vr) + p[QSY4] * vr**4
-                                    + (p[QSY5] + p[QSY6] * fz / fz0) * gamma**2)
-              * (fz / fz0) ** p[QSY7] * (1.0 if press == p[NOMPRES] else (press / p[NOMPRES]) ** p[QSY8]))  # Besselink eq. A48
-    my = 0.0 if vx == 0.0 else my * sv
+        my = (-r0 * fz0 * p(LMY) * (p(QSY1) + p(QSY2) * fx / fz0 + p(QSY3) * abs(vr) + p(QSY4) * vr**4
+                                    + (p(QSY5) + p(QSY6) * fz / fz0) * gamma**2)
+              * (fz / fz0) ** p(QSY7) * (1.0 if press == p(NOMPRES) else (press / p(NOMPRES)) ** p(QSY8)))  # Besselink eq. A48
+    my = 0.0 if vx == 0.0 else my * em.sgn(vx)
 
     # relaxation lengths
     if mf52:
-        sigma_x = (p[PTX1] + p[PTX2] * dfz) * math.exp(-p[PTX3] * dfz) * p[LSGKP] * r0 * fz / fz0  # MF 5.2
+        sigma_x = (p(PTX1) + p(PTX2) * dfz) * math.exp(-p(PTX3) * dfz) * p(LSGKP) * r0 * fz / fz0  # MF 5.2
         sigma_y = 0.0
-        if p[PTY2] != 0.0:
-            sigma_y = (p[PTY1] * math.sin(2.0 * math.atan(fz / (p[PTY2] * fz0p))) * (1.0 - p[PKY3] * abs(gamma))
-                       * r0 * p[LFZO] * p[LSGAL])  # MF 5.2
+        if p(PTY2) != 0.0:
+            sigma_y = (p(PTY1) * math.sin(2.0 * math.atan(fz / (p(PTY2) * fz0p))) * (1.0 - p(PKY3) * abs(gamma))
+                       * r0 * p(LFZO) * p(LSGAL))  # MF 5.2
     else:
-        cxs = p[LONGITUDINAL_STIFFNESS] * (1.0 + p[PCFX1] * dfz + p[PCFX2] * dfz**2) * (1.0 + p[PCFX3] * dpi)  # Besselink eq. 17
-        cys = p[LATERAL_STIFFNESS] * (1.0 + p[PCFY1] * dfz + p[PCFY2] * dfz**2) * (1.0 + p[PCFY3] * dpi)  # Besselink eq. 18
+        cxs = p(LONGITUDINAL_STIFFNESS) * (1.0 + p(PCFX1) * dfz + p(PCFX2) * dfz**2) * (1.0 + p(PCFX3) * dpi)  # Besselink eq. 17
+        cys = p(LATERAL_STIFFNESS) * (1.0 + p(PCFY1) * dfz + p(PCFY2) * dfz**2) * (1.0 + p(PCFY3) * dpi)  # Besselink eq. 18
         sigma_x = abs(kxk) / cxs if cxs > 0.0 else 0.0  # Besselink eq. 19
         sigma_y = abs(kya) / cys if cys > 0.0 else 0.0  # Besselink eq. 19
 
     # geometry: contact length, loaded radius
     fz_patch = fz
-    if r0 - fz / cz < p[RIM_RADIUS] + p[BOTTOM_OFFST]:
-        fz_patch = max((r0 - p[RIM_RADIUS] - p[BOTTOM_OFFST]) * cz, 0.0)  # bottoming: patch stops growing
+    if r0 - fz / cz < p(RIM_RADIUS) + p(BOTTOM_OFFST):
+        fz_patch = em.fmax((r0 - p(RIM_RADIUS) - p(BOTTOM_OFFST)) * cz, 0.0)  # bottoming: patch stops growing
     if mf52:
-        a = r0 * (p[Q_A2] * fz_patch / fz0 + p[Q_A1] * math.sqrt(fz_patch / fz0))  # MF 5.2 contact half length
+        a = r0 * (p(Q_A2) * fz_patch / fz0 + p(Q_A1) * math.sqrt(fz_patch / fz0))  # MF 5.2 contact half length
     else:
         nz = fz_patch / (cz * r0)
-        a = r0 * (p[Q_RA2] * nz + p[Q_RA1] * math.sqrt(nz))  # Besselink eq. 9
-    fz_scale = ((1.0 + p[Q_V2] * r0 / v0 * abs(omega) - (p[Q_FCX] * fx / fz0) ** 2 - (p[Q_FCY] * fy / fz0) ** 2)
-                * (1.0 + p[PFZ1] * dpi) * fz0)  # A3.3 correction factor times Fz0
-    c = fz / max(fz_scale, EPS)
-    if p[Q_FZ2] != 0.0:
-        x = (-p[Q_FZ1] + math.sqrt(p[Q_FZ1] ** 2 + 4.0 * p[Q_FZ2] * c)) / (2.0 * p[Q_FZ2])  # A3.3 solved for rho/R0
+        a = r0 * (p(Q_RA2) * nz + p(Q_RA1) * math.sqrt(nz))  # Besselink eq. 9
+    fz_scale = ((1.0 + p(Q_V2) * r0 / v0 * abs(omega) - (p(Q_FCX) * fx / fz0) ** 2 - (p(Q_FCY) * fy / fz0) ** 2)
+                * (1.0 + p(PFZ1) * dpi) * fz0)  # A3.3 correction factor times Fz0
+    c = fz / em.fmax(fz_scale, EPS)
+    if p(Q_FZ2) != 0.0:
+        x = (-p(Q_FZ1) + math.sqrt(p(Q_FZ1) ** 2 + 4.0 * p(Q_FZ2) * c)) / (2.0 * p(Q_FZ2))  # A3.3 solved for rho/R0
     else:
-        x = c / p[Q_FZ1] if p[Q_FZ1] > 0.0 else 0.0  # A3.3, linear
-    rl = max(romega - max(x * r0, 0.0), 0.0)
+        x = c / p(Q_FZ1) if p(Q_FZ1) > 0.0 else 0.0  # A3.3, linear
+    rl = em.fmax(romega - em.fmax(x * r0, 0.0), 0.0)
 
-    out[OUT_MY] = my
-    out[OUT_KXK] = kxk
-    out[OUT_KYA] = kya
-    out[OUT_TRAIL] = trail
-    out[OUT_MZR] = mzr
-    out[OUT_SIGMA_X] = sigma_x
-    out[OUT_SIGMA_Y] = sigma_y
-    out[MF_OUT_TWO_A] = 2.0 * a
-    out[MF_OUT_RL] = rl
+    O[o0 + os * OUT_MY] = my
+    O[o0 + os * OUT_SIGMA_X] = sigma_x
+    O[o0 + os * OUT_SIGMA_Y] = sigma_y
+    O[o0 + os * MF_OUT_TWO_A] = 2.0 * a
+    O[o0 + os * MF_OUT_RL] = rl
 
 
 @jit
-def _mf_evaluate_loop(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
-    """Row i of ``out`` = :func:`mf_forces` at the i-th inputs."""
-    for i in range(fz.shape[0]):
-        mf_forces(p, fz[i], kappa[i], alpha[i], gamma[i], vx[i], omega[i], pressure[i], mu_road[i], out[i])
+def mf_evaluate_into(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
+    """Row i of ``out`` = :func:`mf_forces` at the i-th inputs, four points at a time through the lanes."""
+    lanes = np.zeros(LANE_SIZE)
+    for w in range(LANES):
+        lanes[w:TIRE_NPAR * LANES:LANES] = p
+    n = fz.shape[0]
+    for start in range(0, n, LANES):
+        count = min(LANES, n - start)
+        for w in range(LANES):
+            i = start + (w if w < count else 0)  # a short last block repeats its first point
+            lanes[LANE_FZ * LANES + w] = fz[i]
+            lanes[LANE_KAPPA * LANES + w] = kappa[i]
+            lanes[LANE_ALPHA * LANES + w] = alpha[i]
+            lanes[LANE_GAMMA * LANES + w] = gamma[i]
+            lanes[LANE_VX * LANES + w] = vx[i]
+            lanes[LANE_OMEGA * LANES + w] = omega[i]
+            lanes[LANE_PRESSURE * LANES + w] = pressure[i]
+            lanes[LANE_MU * LANES + w] = mu_road[i]
+        mf_forces_lanes(lanes)
+        for w in range(count):
+            for k in range(TIRE_NOUT):
+                out[start + w, k] = lanes[(LANE_OUT + k) * LANES + w]
 
 
 def mf_evaluate(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road) -> np.ndarray:
@@ -513,5 +606,5 @@ def mf_evaluate(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road) -> np.
                                  for a in (fz, kappa, alpha, gamma, vx, omega, pressure, mu_road)))
     flat = [np.ascontiguousarray(a.ravel()) for a in args]
     out = np.zeros((flat[0].shape[0], TIRE_NOUT))
-    _mf_evaluate_loop(np.ascontiguousarray(p, dtype=np.float64), *flat, out)
+    mf_evaluate_into(np.ascontiguousarray(p, dtype=np.float64), *flat, out)
     return out
