@@ -51,10 +51,14 @@ from vdlab.model.state import (
     X_Y, X_YAW, X_Z, X_ZU, X_ZU_DOT,
 )
 from vdlab.model.suspension import damper_force, jacking_force, spring_force, stop_force
-from vdlab.model.tires.common import OUT_FX, OUT_FY, OUT_MUX, OUT_MUY, OUT_MX, OUT_MZ, OUT_RE, TIRE_NOUT
+from vdlab.model.tires.common import (
+    LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_SIZE, LANE_VX,
+    LANES, OUT_FX, OUT_FY, OUT_MUX, OUT_MUY, OUT_MX, OUT_MZ, OUT_RE, TIRE_NOUT,
+)
 # the forces-only path: the same Fx, Fy, Mz, Mx, Re and friction as the full kernel, bit for bit,
 # without the outputs the loop does not read (My, stiffnesses, relaxation lengths)
-from vdlab.model.tires.kernel import tire_forces_xy as tire_forces
+from vdlab.model.tires.kernel import load_tire_lanes
+from vdlab.model.tires.kernel import tire_forces_lanes_xy as tire_forces
 from vdlab.model.tires.transient import damped_forces, low_speed_damping, transient_slip_rates, \
     transient_slips
 from vdlab.model.wheels import friction_torque, rolling_resistance_moment, tire_vertical_force, wheel_axes, \
@@ -73,7 +77,7 @@ from vdlab.sim.inputs import IN_BRAKE, IN_CLUTCH, IN_GEAR, IN_ROAD_FRICTION, IN_
 from vdlab.model.aero import aero_forces
 from vdlab.model.steering import road_wheel_angles
 
-__all__ = ["rhs", "N_WORK", "new_work", "record_inputs"]
+__all__ = ["rhs", "N_WORK", "W_LANES", "new_work", "record_inputs"]
 
 # ---- scratch slots after the channels --------------------------------------------------------------
 W_R = N_CHANNELS  # body -> earth rotation (9)
@@ -86,8 +90,8 @@ W_MU = W_N + 12  # road friction under each wheel (4)
 W_FB = W_MU + 4  # tire forces, body axes (4 x 3)
 W_TIRE = W_FB + 12  # tire kernel output buffer (TIRE_NOUT)
 W_RC5 = W_TIRE + TIRE_NOUT  # road_contact output (RC_N)
-W_AX7 = W_RC5 + RC_N  # wheel axes output (7)
-W_TMP2 = W_AX7 + 7  # two-slot scratch
+W_AX7 = W_RC5 + RC_N  # wheel axes and inclination of each tire (4 x 7, see wheels.wheel_axes)
+W_TMP2 = W_AX7 + 28  # two-slot scratch
 W_F = W_TMP2 + 2  # external force on the body, body axes (3)
 W_M = W_F + 3  # external moment about the sprung CG (3)
 W_QZ = W_M + 3  # generalized wheel-travel forces (4)
@@ -108,15 +112,19 @@ W_OMEGA_EPS = W_DL + DL_NOUT  # brake speed band per wheel (4), set once per run
 W_DT = W_OMEGA_EPS + 4  # integration step [s], set once per run
 W_HINT = W_DT + 1  # road station hint of each tire (4), read by stage_road, set once per step by the loop
 W_HINT_NEW = W_HINT + 4  # road station found for each tire at this evaluation (4)
-N_WORK = W_HINT_NEW + 4
+W_WHEEL_VY = W_HINT_NEW + 4  # lateral speed of each contact point, wheel axes (4)
+W_LANES = W_WHEEL_VY + 4  # the four tires' lane block (tires.common.LANE_SIZE): coefficients, inputs, outputs
+N_WORK = W_LANES + LANE_SIZE
 
 
-def new_work():
-    """A zeroed work array of length N_WORK (one per run), road hints unknown (-1)."""
+def new_work(tire_p):
+    """A zeroed work array of length N_WORK (one per run), road hints unknown (-1), the tires'
+    coefficients ``tire_p`` (4 x TIRE_NPAR) in the lane block."""
     import numpy as np
 
     work = np.zeros(N_WORK)
     work[W_HINT:W_HINT + 4] = -1.0
+    load_tire_lanes(tire_p, work[W_LANES:W_LANES + LANE_SIZE])
     return work
 
 
@@ -225,15 +233,21 @@ def stage_road(x, P, road, work):
 
 @jit
 def stage_tires(x, P, tire_model, tire_p, work, xdot):
-    """Slips and forces of the four tires (transient slip, kernel, low-speed damping)."""
+    """Slips and forces of the four tires (transient slip, kernel, low-speed damping).
+
+    Three passes: the four tires' inputs into the lane block, one kernel call
+    for the four (a vector evaluation when all four are Magic Formula tires),
+    then the forces of each tire on the body.
+    """
     R = work[W_R:W_R + 9]
-    ax7 = work[W_AX7:W_AX7 + 7]
+    lanes = work[W_LANES:W_LANES + LANE_SIZE]
     out = work[W_TIRE:W_TIRE + TIRE_NOUT]
     tmp2 = work[W_TMP2:W_TMP2 + 2]
     p, q, r = x[X_P], x[X_Q], x[X_R]
     for i in range(4):
         kn = W_N + 3 * i
         nx, ny, nz = work[kn], work[kn + 1], work[kn + 2]
+        ax7 = work[W_AX7 + 7 * i:W_AX7 + 7 * i + 7]
         wheel_axes(R, work[CH_STEER_ANGLE + i], P[P_INCLINATION_COS + i], P[P_INCLINATION_SIN + i], nx, ny, nz,
                    ax7)
         work[CH_CAMBER + i] = ax7[6]
@@ -246,39 +260,53 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
         vex = R[0] * vbx + R[1] * vby + R[2] * vbz
         vey = R[3] * vbx + R[4] * vby + R[5] * vbz
         vez = R[6] * vbx + R[7] * vby + R[8] * vbz
-        vxw = vex * ax7[0] + vey * ax7[1] + vez * ax7[2]
-        vyw = vex * ax7[3] + vey * ax7[4] + vez * ax7[5]
-        work[CH_WHEEL_VX + i] = vxw
+        work[CH_WHEEL_VX + i] = vex * ax7[0] + vey * ax7[1] + vez * ax7[2]
+        work[W_WHEEL_VY + i] = vex * ax7[3] + vey * ax7[4] + vez * ax7[5]
+        # the kernel's inputs: transient slips (Pacejka TVD §7.2 contact-point model), load, camber, speeds
+        kappa, alpha = transient_slips(x[X_TIRE_U + i], x[X_TIRE_V + i], P[P_RELAXATION_X + i],
+                                       P[P_RELAXATION_Y + i])  # relaxation lengths at the static load (see pack)
+        work[CH_SLIP_RATIO + i] = kappa
+        work[CH_SLIP_ANGLE + i] = alpha
+        lanes[LANE_FZ * LANES + i] = work[CH_FZ + i]
+        lanes[LANE_KAPPA * LANES + i] = kappa
+        lanes[LANE_ALPHA * LANES + i] = alpha
+        lanes[LANE_GAMMA * LANES + i] = ax7[6]
+        lanes[LANE_VX * LANES + i] = work[CH_WHEEL_VX + i]
+        lanes[LANE_OMEGA * LANES + i] = x[X_OMEGA + i]
+        lanes[LANE_PRESSURE * LANES + i] = P[P_TIRE_PRESSURE + i]
+        lanes[LANE_MU * LANES + i] = work[W_MU + i]
+    tire_forces(tire_model, tire_p, lanes, out)
+    for i in range(4):
+        kn = W_N + 3 * i
+        nx, ny, nz = work[kn], work[kn + 1], work[kn + 2]
+        ax7 = work[W_AX7 + 7 * i:W_AX7 + 7 * i + 7]
         fz = work[CH_FZ + i]
         omega = x[X_OMEGA + i]
-        # tire kernel on the transient slips (Pacejka TVD §7.2 contact-point model)
-        sig_u, sig_v = x[X_TIRE_U + i], x[X_TIRE_V + i]
-        sx, sy = P[P_RELAXATION_X + i], P[P_RELAXATION_Y + i]  # at the static load (see pack)
-        kappa, alpha = transient_slips(sig_u, sig_v, sx, sy)
-        tire_forces(tire_model[i], tire_p[i], fz, kappa, alpha, ax7[6], vxw, omega, P[P_TIRE_PRESSURE + i],
-                    work[W_MU + i], out)
-        re = out[OUT_RE]
+        vxw = work[CH_WHEEL_VX + i]
+        re = lanes[(LANE_OUT + OUT_RE) * LANES + i]
         work[W_RE + i] = re
         v_sx = vxw - omega * re  # longitudinal slip speed of the contact point
-        v_sy = vyw
+        v_sy = work[W_WHEEL_VY + i]
         vabs = abs(vxw)
         # the lateral state carries the ISO slip-angle sign, tan α = +v_sy/|vx| (ISO 8855; the tire
         # kernels give Fy < 0 for α > 0): transient.py's lateral argument w_sy is -v_sy
-        transient_slip_rates(sig_u, sig_v, v_sx, -v_sy, vabs, sx, sy, tmp2)
+        sx, sy = P[P_RELAXATION_X + i], P[P_RELAXATION_Y + i]
+        transient_slip_rates(x[X_TIRE_U + i], x[X_TIRE_V + i], v_sx, -v_sy, vabs, sx, sy, tmp2)
         xdot[X_TIRE_U + i] = tmp2[0]
         xdot[X_TIRE_V + i] = tmp2[1]
         kx = low_speed_damping(P[P_LOWSPEED_DAMPING_X + i], vabs, P[P_LOWSPEED_LIMIT])
         ky = low_speed_damping(P[P_LOWSPEED_DAMPING_Y + i], vabs, P[P_LOWSPEED_LIMIT])
-        damped_forces(out[OUT_FX], out[OUT_FY], v_sx, v_sy, kx, ky, out[OUT_MUX] * fz, out[OUT_MUY] * fz, tmp2)
+        damped_forces(lanes[(LANE_OUT + OUT_FX) * LANES + i], lanes[(LANE_OUT + OUT_FY) * LANES + i], v_sx, v_sy,
+                      kx, ky, lanes[(LANE_OUT + OUT_MUX) * LANES + i] * fz,
+                      lanes[(LANE_OUT + OUT_MUY) * LANES + i] * fz, tmp2)
         fx, fy = tmp2[0], tmp2[1]
         if fz <= 0.0:
             fx = 0.0
             fy = 0.0
+        mz, mx = lanes[(LANE_OUT + OUT_MZ) * LANES + i], lanes[(LANE_OUT + OUT_MX) * LANES + i]
         work[CH_FX + i] = fx
         work[CH_FY + i] = fy
-        work[CH_MZ + i] = out[OUT_MZ]
-        work[CH_SLIP_RATIO + i] = kappa
-        work[CH_SLIP_ANGLE + i] = alpha
+        work[CH_MZ + i] = mz
         # force in earth axes F = Fx x_w + Fy y_w + Fz n, then body axes Rᵀ F
         fex = fx * ax7[0] + fy * ax7[3] + fz * nx
         fey = fx * ax7[1] + fy * ax7[4] + fz * ny
@@ -288,7 +316,6 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
         work[kf + 1] = R[1] * fex + R[4] * fey + R[7] * fez
         work[kf + 2] = R[2] * fex + R[5] * fey + R[8] * fez
         # moments of the tire on the body: aligning moment about n, overturning moment about x_w
-        mz, mx = out[OUT_MZ], out[OUT_MX]
         mex = mx * ax7[0] + mz * nx
         mey = mx * ax7[1] + mz * ny
         mez = mx * ax7[2] + mz * nz

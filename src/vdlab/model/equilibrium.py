@@ -59,7 +59,7 @@ def evaluate_rhs(model, x, u_in, t=0.0, dt=1e-3, road=None):
     """
     from vdlab.model.brakes import brake_speed_band
 
-    work = new_work()
+    work = new_work(model.tire_p)
     work[W_DT] = dt
     for i in range(4):
         cap = model.P[P_BRAKE_CAPACITY + i]
