@@ -1,9 +1,11 @@
 """Cost of one four-tire combined-slip Magic Formula 6.1 evaluation in compiled code.
 
-A compiled loop calls ``mf_forces`` four times per iteration (FL, FR, RL, RR) with
+A compiled loop evaluates the four tires (FL, FR, RL, RR) per iteration with
 inputs that change every iteration (load, slip, slip angle, camber, speed), and
-sums the forces so the work cannot be optimised away. Compilation happens
-before timing. Run::
+sums the forces so the work cannot be optimised away: tire by tire through
+``mf_forces``, and four at once through the lane kernels ``mf_forces_lanes``
+(every output) and ``mf_forces_lanes_xy`` (the vehicle loop's forces and
+moments). Compilation happens before timing. Run::
 
     .venv/bin/python benchmarks/bench_tire_mf.py [iterations]
 """
@@ -19,8 +21,11 @@ import numpy as np
 
 from vdlab.io.tir import read_tir
 from vdlab.jit import jit
-from vdlab.model.tires.common import OUT_FX, OUT_FY, OUT_MZ, TIRE_NOUT
-from vdlab.model.tires.mf61 import mf_forces, pack_mf
+from vdlab.model.tires.common import (
+    LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_SIZE, LANE_VX,
+    LANES, OUT_FX, OUT_FY, OUT_MZ, TIRE_NOUT, TIRE_NPAR,
+)
+from vdlab.model.tires.mf61 import mf_forces, mf_forces_lanes, mf_forces_lanes_xy, pack_mf
 
 TIR = Path(__file__).resolve().parents[1] / "src/vdlab/library/tires/MagicFormula61_Parameters.tir"
 WHEELS = 4
@@ -40,6 +45,36 @@ def four_tire_loop(p, n, out):
             vx = 20.0 + 0.001 * (i % 1000)
             mf_forces(p, fz, kappa, alpha, gamma, vx, vx / 0.3855, 2.6e5, 1.0, out)
             total += out[OUT_FX] + out[OUT_FY] + out[OUT_MZ]
+    return total
+
+
+@jit
+def four_lane_loop(p, n, forces_only):
+    """The same n iterations through the lane kernel, the four tires in one call."""
+    lanes = np.zeros(LANE_SIZE)
+    for w in range(LANES):
+        for k in range(TIRE_NPAR):
+            lanes[k * LANES + w] = p[k]
+    total = 0.0
+    for i in range(n):
+        phase = 1e-4 * i
+        for w in range(WHEELS):
+            vx = 20.0 + 0.001 * (i % 1000)
+            lanes[LANE_FZ * LANES + w] = 6752.0 * (1.0 + 0.3 * math.sin(phase + w))
+            lanes[LANE_KAPPA * LANES + w] = 0.1 * math.sin(3.0 * phase + 0.5 * w)
+            lanes[LANE_ALPHA * LANES + w] = 0.08 * math.cos(2.0 * phase + w)
+            lanes[LANE_GAMMA * LANES + w] = 0.02 * (w - 1.5)
+            lanes[LANE_VX * LANES + w] = vx
+            lanes[LANE_OMEGA * LANES + w] = vx / 0.3855
+            lanes[LANE_PRESSURE * LANES + w] = 2.6e5
+            lanes[LANE_MU * LANES + w] = 1.0
+        if forces_only:
+            mf_forces_lanes_xy(lanes)
+        else:
+            mf_forces_lanes(lanes)
+        for w in range(WHEELS):
+            total += (lanes[(LANE_OUT + OUT_FX) * LANES + w] + lanes[(LANE_OUT + OUT_FY) * LANES + w]
+                      + lanes[(LANE_OUT + OUT_MZ) * LANES + w])
     return total
 
 
@@ -71,14 +106,16 @@ def main(n: int = 200_000) -> None:
     p = pack_mf(read_tir(TIR))
     out = np.zeros(TIRE_NOUT)
     four_tire_loop(p, 10, out)  # compile
+    four_lane_loop(p, 10, False)
+    four_lane_loop(p, 10, True)
     inputs_only_loop(10)
-    t_model = best_of(four_tire_loop, p, n, out)
     t_inputs = best_of(inputs_only_loop, n)
-    per_eval = (t_model - t_inputs) / n * 1e9
-    print(f"iterations: {n}, four tires each")
-    print(f"loop with model : {t_model / n * 1e9:8.1f} ns per four-tire evaluation")
-    print(f"inputs only     : {t_inputs / n * 1e9:8.1f} ns per iteration")
-    print(f"MF 6.1, 4 tires : {per_eval:8.1f} ns ({per_eval / WHEELS:.1f} ns per tire)")
+    print(f"iterations: {n}, four tires each; inputs alone {t_inputs / n * 1e9:.1f} ns per iteration (subtracted)")
+    for label, fn, args in (("tire by tire, mf_forces          ", four_tire_loop, (p, n, out)),
+                            ("four lanes, mf_forces_lanes      ", four_lane_loop, (p, n, False)),
+                            ("four lanes, forces only (_xy)    ", four_lane_loop, (p, n, True))):
+        per_eval = (best_of(fn, *args) - t_inputs) / n * 1e9
+        print(f"MF 6.1, 4 tires, {label}: {per_eval:8.1f} ns ({per_eval / WHEELS:.1f} ns per tire)")
 
 
 if __name__ == "__main__":

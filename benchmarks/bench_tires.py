@@ -2,9 +2,12 @@
 
 A compiled loop evaluates four tires per iteration with inputs that change
 every iteration (so nothing is hoisted); the loop is compiled and warmed up
-before timing. Two columns: the full kernel ``tire_forces`` and the vehicle
-loop's path ``tire_forces_xy`` (Fx, Fy, Mz, Mx, mux, muy, Re only). Best of
-five timings of each. Run: ``.venv/bin/python benchmarks/bench_tires.py``.
+before timing. Three columns: the full kernel ``tire_forces`` and the
+forces-only path ``tire_forces_xy`` (Fx, Fy, Mz, Mx, mux, muy, Re), each
+called tire by tire, and the vehicle loop's call ``tire_forces_lanes_xy``,
+which takes the four tires at once from the lane block (for four Magic
+Formula tires one vector evaluation). Best of five timings of each. Run:
+``.venv/bin/python benchmarks/bench_tires.py``.
 """
 
 from __future__ import annotations
@@ -18,8 +21,11 @@ from rich.table import Table
 
 from vdlab import tires
 from vdlab.jit import jit
-from vdlab.model.tires.common import OUT_FX, OUT_FY, OUT_MZ, TIRE_NOUT
-from vdlab.model.tires.kernel import tire_forces, tire_forces_xy
+from vdlab.model.tires.common import (
+    LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_SIZE, LANE_VX,
+    LANES, OUT_FX, OUT_FY, OUT_MZ, TIRE_NOUT,
+)
+from vdlab.model.tires.kernel import load_tire_lanes, tire_forces, tire_forces_lanes_xy, tire_forces_xy
 
 TIR = Path(__file__).resolve().parents[1] / "src/vdlab/library/tires/MagicFormula61_Parameters.tir"
 
@@ -43,15 +49,53 @@ def four_tire_loop(model_id, p, n, pressure, forces_only):
     return acc
 
 
-def best_ns(model_id, p, n, pressure, forces_only, repeat=5) -> float:
-    """Smallest time of ``repeat`` runs of :func:`four_tire_loop` per iteration [ns]."""
-    four_tire_loop(model_id, p, 10, pressure, forces_only)  # compile / warm up
+@jit
+def lane_loop(tire_model, tire_p, n, pressure):
+    """The same n iterations through the vehicle's four-tire call (inputs written into the lane block)."""
+    lanes = np.zeros(LANE_SIZE)
+    load_tire_lanes(tire_p, lanes)
+    out = np.zeros(TIRE_NOUT)
+    acc = 0.0
+    for i in range(n):
+        s = (i % 1000) * 1e-3
+        for w in range(LANES):
+            lanes[LANE_FZ * LANES + w] = 3000.0 + 500.0 * w + 1000.0 * s
+            lanes[LANE_KAPPA * LANES + w] = 0.2 * s - 0.1
+            lanes[LANE_ALPHA * LANES + w] = 0.1 * s - 0.05 + 0.01 * w
+            lanes[LANE_GAMMA * LANES + w] = 0.01
+            lanes[LANE_VX * LANES + w] = 20.0
+            lanes[LANE_OMEGA * LANES + w] = 66.0
+            lanes[LANE_PRESSURE * LANES + w] = pressure
+            lanes[LANE_MU * LANES + w] = 1.0
+        tire_forces_lanes_xy(tire_model, tire_p, lanes, out)
+        for w in range(LANES):
+            acc += (lanes[(LANE_OUT + OUT_FX) * LANES + w] + lanes[(LANE_OUT + OUT_FY) * LANES + w]
+                    + lanes[(LANE_OUT + OUT_MZ) * LANES + w])
+    return acc
+
+
+def _best(fn, *args, n, repeat=5) -> float:
+    """Smallest time of ``repeat`` calls ``fn(*args)`` with n iterations, per iteration [ns]."""
     best = np.inf
     for _ in range(repeat):
         t0 = time.perf_counter()
-        four_tire_loop(model_id, p, n, pressure, forces_only)
+        fn(*args)
         best = min(best, time.perf_counter() - t0)
     return best / n * 1e9
+
+
+def best_ns(model_id, p, n, pressure, forces_only, repeat=5) -> float:
+    """Smallest time of ``repeat`` runs of :func:`four_tire_loop` per iteration [ns]."""
+    four_tire_loop(model_id, p, 10, pressure, forces_only)  # compile / warm up
+    return _best(four_tire_loop, model_id, p, n, pressure, forces_only, n=n, repeat=repeat)
+
+
+def best_lane_ns(model_id, p, n, pressure, repeat=5) -> float:
+    """Smallest time of ``repeat`` runs of :func:`lane_loop` with this tire on all four wheels [ns]."""
+    tire_model = np.full(LANES, model_id, dtype=np.int64)
+    tire_p = np.tile(p, (LANES, 1))
+    lane_loop(tire_model, tire_p, 10, pressure)  # compile / warm up
+    return _best(lane_loop, tire_model, tire_p, n, pressure, n=n, repeat=repeat)
 
 
 def main(n: int = 200_000) -> None:
@@ -63,13 +107,17 @@ def main(n: int = 200_000) -> None:
     table.add_column("ratio to dugoff", justify="right")
     table.add_column("forces only (xy)", justify="right")
     table.add_column("xy / full", justify="right")
+    table.add_column("vehicle's four-tire call", justify="right")
+    table.add_column("call / xy", justify="right")
     base = None
     for tm in models:
         p = np.array(tm.p)
         ns = best_ns(tm.model_id, p, n, tm.pressure, False)
         ns_xy = best_ns(tm.model_id, p, n, tm.pressure, True)
+        ns_lanes = best_lane_ns(tm.model_id, p, n, tm.pressure)
         base = base or ns
-        table.add_row(tm.name, f"{ns:.0f}", f"{ns / base:.2f}", f"{ns_xy:.0f}", f"{ns_xy / ns:.2f}")
+        table.add_row(tm.name, f"{ns:.0f}", f"{ns / base:.2f}", f"{ns_xy:.0f}", f"{ns_xy / ns:.2f}",
+                      f"{ns_lanes:.0f}", f"{ns_lanes / ns_xy:.2f}")
     Console().print(table)
 
 
