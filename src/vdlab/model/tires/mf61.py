@@ -339,6 +339,26 @@ def mf_forces_lanes(lanes):
                    lanes, LANE_OUT * LANES + w, LANES)
 
 
+@_inline
+def _conditions(C, c0, cs, omega, pressure):
+    """What both parts of the kernel start from: (MF 5.2?, R0, Fz0, V0, pressure, dpi, free radius, Cz).
+
+    Coefficient k is ``C[c0 + cs k]``. Each coefficient is read before the
+    selects (a load inside a select stops the loop vectorizer).
+    """
+    mf52 = C[c0 + cs * FITTYP] < 60.0
+    r0 = C[c0 + cs * UNLOADED_RADIUS]
+    fz0 = C[c0 + cs * FNOMIN]
+    v0 = C[c0 + cs * LONGVL]
+    inflpres, nompres = C[c0 + cs * INFLPRES], C[c0 + cs * NOMPRES]
+    press = pressure if pressure > 0.0 else inflpres
+    dpi_61 = (press - nompres) / nompres
+    dpi = 0.0 if mf52 else dpi_61  # 4.E2b
+    romega = r0 * (C[c0 + cs * Q_RE0] + C[c0 + cs * Q_V1] * em.sq(omega * r0 / v0))  # free radius, Besselink eq. 1
+    cz = C[c0 + cs * VERTICAL_STIFFNESS] * (1.0 + C[c0 + cs * PFZ1] * dpi)  # vertical stiffness, Besselink eq. 5
+    return mf52, r0, fz0, v0, press, dpi, romega, cz
+
+
 @jit(inline="always")
 def _mf_forces(C, c0, cs, fz_in, kappa, alpha, gamma, vx, omega, pressure, mu_road, O, o0, os, full):
     """Fx, Fy, Mz, Mx, mux, muy, Re (and with ``full`` Kxk, Kya, trail, Mzr) into ``O``; the other slots 0.
@@ -355,17 +375,7 @@ def _mf_forces(C, c0, cs, fz_in, kappa, alpha, gamma, vx, omega, pressure, mu_ro
     def p(k):  # coefficient k of this tire: C[c0 + cs k]
         return C[c0 + cs * k]
 
-    mf52 = p(FITTYP) < 60.0
-    r0 = p(UNLOADED_RADIUS)
-    fz0 = p(FNOMIN)
-    v0 = p(LONGVL)
-    # (the coefficients are read outside the selects: a load inside one would stop the vectorizer)
-    inflpres, nompres = p(INFLPRES), p(NOMPRES)
-    press = pressure if pressure > 0.0 else inflpres
-    dpi_61 = (press - nompres) / nompres
-    dpi = 0.0 if mf52 else dpi_61  # 4.E2b
-    romega = r0 * (p(Q_RE0) + p(Q_V1) * em.sq(omega * r0 / v0))  # free radius, Besselink eq. 1
-    cz = p(VERTICAL_STIFFNESS) * (1.0 + p(PFZ1) * dpi)  # vertical stiffness with pressure, Besselink eq. 5
+    mf52, r0, fz0, v0, press, dpi, romega, cz = _conditions(C, c0, cs, omega, pressure)
     loaded = fz_in > 0.0  # false for NaN too
     fz = fz_in if loaded else fz0
     mu = em.fmax(mu_road, 0.0)
@@ -506,14 +516,7 @@ def _mf_extras(C, c0, cs, fz, gamma, vx, omega, pressure, O, o0, os):
     def p(k):  # coefficient k of this tire: C[c0 + cs k]
         return C[c0 + cs * k]
 
-    mf52 = p(FITTYP) < 60.0
-    r0 = p(UNLOADED_RADIUS)
-    fz0 = p(FNOMIN)
-    v0 = p(LONGVL)
-    press = pressure if pressure > 0.0 else p(INFLPRES)
-    dpi = 0.0 if mf52 else (press - p(NOMPRES)) / p(NOMPRES)  # 4.E2b
-    romega = r0 * (p(Q_RE0) + p(Q_V1) * (omega * r0 / v0) ** 2)  # free radius, Besselink eq. 1
-    cz = p(VERTICAL_STIFFNESS) * (1.0 + p(PFZ1) * dpi)  # vertical stiffness with pressure, Besselink eq. 5
+    mf52, r0, fz0, v0, press, dpi, romega, cz = _conditions(C, c0, cs, omega, pressure)
     if not fz > 0.0:
         O[o0 + os * MF_OUT_RL] = romega
         return
