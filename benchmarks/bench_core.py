@@ -317,9 +317,13 @@ def main(quick: bool = False) -> None:
 
     man = closed_loop_maneuver()
     closed = simulate(_vehicle(), man, dt=DT, output_rate=RATE)
-    cl_wall, closed = _best(lambda: simulate(_vehicle(), man, dt=DT, output_rate=RATE), repeats)
+    cl_wall = ol_wall = math.inf
+    for _ in range(repeats):  # closed and open loop in turn: the ratio of two runs far apart drifts with the machine
+        wall_c, closed = _best(lambda: simulate(_vehicle(), man, dt=DT, output_rate=RATE), 1)
+        cl_wall = min(cl_wall, wall_c)
+        ol_wall = min(ol_wall, _best(lambda: _run(dt=DT), 1)[0])
     cl_time = float(closed.stop_time)
-    ratio = (cl_wall / cl_time) / (wall / sim_time)
+    ratio = (cl_wall / cl_time) / (ol_wall / sim_time)
     verdict = "meets" if ratio <= CLOSED_LOOP_TARGET else "misses"
     rows.append((f"(e) closed loop: ISO 3888-1 at 80 km/h, {cl_time:.1f} s (stop: {closed.stop_reason}), dt = 1 ms",
                  f"{cl_wall * 1e3:.0f} ms", f"{ratio:.2f}x the open loop's cost per simulated second ({verdict} "
