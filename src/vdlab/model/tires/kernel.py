@@ -14,9 +14,8 @@ left at 0. The relaxation lengths at the static load come from
 
 ``tire_forces_lanes_xy`` is the vehicle loop's call: the four wheels at once
 through a lane block (``common.LANES``; coefficients loaded once per run by
-``load_tire_lanes``), one vector evaluation when all four tires are Magic
-Formula tires, tire by tire otherwise; equal bit for bit to
-``tire_forces_xy``.
+``load_tire_lanes``), the Magic Formula tires in one vector evaluation, the
+others tire by tire; equal bit for bit to ``tire_forces_xy``.
 
 The Magic Formula kernel lives in ``mf61.py``. Numba's on-disk cache does not
 track changes in called kernels of other modules: after editing a model
@@ -74,6 +73,28 @@ def tire_forces_xy(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu
 
 
 @jit
+def _closed_form_forces(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, xy):
+    """Dugoff or Pacejka '89 (``xy``: their forces-only path) into ``out``; NaN for an unknown id.
+
+    The callers that also take Magic Formula tires send those through the lane
+    kernels, so that a compiled caller carries one copy of the large MF kernel.
+    """
+    if model_id == TIRE_DUGOFF:
+        if xy:
+            dugoff_forces_xy(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out)
+        else:
+            dugoff_forces(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out)
+    elif model_id == TIRE_PACEJKA89:
+        if xy:
+            pacejka89_forces_xy(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out)
+        else:
+            pacejka89_forces(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out)
+    else:
+        for i in range(out.shape[0]):
+            out[i] = np.nan  # unknown id: the run loop's finiteness check stops the run
+
+
+@jit
 def load_tire_lanes(tire_p, lanes):
     """Wheel w's coefficients ``tire_p[w]`` into lane w of the lane block ``lanes`` (once per run)."""
     for w in range(LANES):
@@ -85,21 +106,24 @@ def load_tire_lanes(tire_p, lanes):
 def tire_forces_lanes_xy(tire_model, tire_p, lanes, out):
     """``tire_forces_xy`` for the four wheels, inputs and outputs in the lane block ``lanes``.
 
-    Four Magic Formula tires run as one vector evaluation
+    The Magic Formula wheels come from one vector evaluation of the four lanes
     (:func:`vdlab.model.tires.mf61.mf_forces_lanes_xy`, the coefficients
-    loaded by :func:`load_tire_lanes`); any other mix of models runs wheel by
-    wheel through ``tire_forces_xy`` with ``out`` (float64[TIRE_NOUT]) as
-    scratch. Both give the same numbers bit for bit.
+    loaded by :func:`load_tire_lanes`); the lanes of any other model are then
+    overwritten wheel by wheel, with ``out`` (float64[TIRE_NOUT]) as scratch.
+    Equal bit for bit to ``tire_forces_xy``. (No one-tire Magic Formula call
+    here: one copy of that large kernel in the vehicle loop is enough.)
     """
-    if tire_model[0] == TIRE_MF and tire_model[1] == TIRE_MF and tire_model[2] == TIRE_MF \
-            and tire_model[3] == TIRE_MF:
-        mf_forces_lanes_xy(lanes)
-        return
+    if tire_model[0] == TIRE_MF or tire_model[1] == TIRE_MF or tire_model[2] == TIRE_MF \
+            or tire_model[3] == TIRE_MF:
+        mf_forces_lanes_xy(lanes)  # the lanes of other models hold what their coefficients make of it
     for w in range(LANES):
-        tire_forces_xy(tire_model[w], tire_p[w], lanes[LANE_FZ * LANES + w], lanes[LANE_KAPPA * LANES + w],
-                       lanes[LANE_ALPHA * LANES + w], lanes[LANE_GAMMA * LANES + w], lanes[LANE_VX * LANES + w],
-                       lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w],
-                       out)
+        model_id = tire_model[w]
+        if model_id == TIRE_MF:
+            continue
+        _closed_form_forces(model_id, tire_p[w], lanes[LANE_FZ * LANES + w], lanes[LANE_KAPPA * LANES + w],
+                            lanes[LANE_ALPHA * LANES + w], lanes[LANE_GAMMA * LANES + w],
+                            lanes[LANE_VX * LANES + w], lanes[LANE_OMEGA * LANES + w],
+                            lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w], out, True)
         for k in range(TIRE_NOUT):
             lanes[(LANE_OUT + k) * LANES + w] = out[k]
 
@@ -130,7 +154,8 @@ def tire_evaluate(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_
         return res
     buf = np.zeros(TIRE_NOUT)
     for i in range(n):
-        tire_forces(model_id, p, fz[i], kappa[i], alpha[i], gamma[i], vx[i], omega[i],
-                    pressure[i], mu_road[i], buf)
+        _closed_form_forces(model_id, p, fz[i], kappa[i], alpha[i], gamma[i], vx[i], omega[i],
+                            pressure[i], mu_road[i], buf, False)
         res[i, :] = buf
     return res
+
