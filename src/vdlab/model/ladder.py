@@ -53,8 +53,12 @@ import numpy as np
 from vdlab.jit import jit
 from vdlab.model.derivatives import record_inputs
 from vdlab.model.powertrain import engine_torque, gear_ratio_and_efficiency
-from vdlab.model.tires.common import OUT_FY, OUT_MUX, TIRE_NOUT
-from vdlab.model.tires.kernel import tire_forces
+from vdlab.model.tires.common import (
+    LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_SIZE, LANE_VX,
+    LANES, OUT_FY, OUT_MUX, TIRE_NOUT,
+)
+from vdlab.model.tires.kernel import load_tire_lanes
+from vdlab.model.tires.kernel import tire_forces_lanes_xy as tire_forces
 from vdlab.sim.channels import (
     CH_AERO_DRAG, CH_AERO_LIFT_FRONT, CH_AERO_LIFT_REAR, CH_AX, CH_AY, CH_COURSE_ANGLE, CH_ENGINE_SPEED,
     CH_ENGINE_TORQUE, CH_FX, CH_FY, CH_FZ, CH_PATH_CURVATURE, CH_ROLL, CH_SIDESLIP, CH_SLIP_ANGLE, CH_SPEED,
@@ -164,8 +168,9 @@ _INDEX = {n: globals()["LP_" + n.upper()] for n, _s, _u, _d in _LAYOUT}
 
 @dataclass(frozen=True, eq=False)
 class LadderModel:
-    """Constant data of a simple model: parameter record ``P``, each axle's tire (``tire_model``
-    int64[2], ``tire_p`` [2, TIRE_NPAR], front then rear), gear ratios and efficiencies."""
+    """Constant data of a simple model: parameter record ``P``, each wheel's tire (``tire_model``
+    int64[4], ``tire_p`` [4, TIRE_NPAR], FL FR RL RR: the axle's tire on both of its wheels), gear ratios
+    and efficiencies."""
 
     P: np.ndarray
     tire_model: np.ndarray
@@ -236,7 +241,9 @@ def pack_ladder(vehicle, hold_speed: bool = False) -> LadderModel:
         put(name, value)
     P[LP_ENGINE_FULL:LP_ENGINE_FULL + 5] = full  # noqa: F821 (generated)
     P[LP_ENGINE_DRAG:LP_ENGINE_DRAG + 2] = drag  # noqa: F821
-    return LadderModel(P=P, tire_model=np.array(tire_model, dtype=np.int64), tire_p=np.array(tire_p),
+    axle = [0, 0, 1, 1]  # FL, FR, RL, RR: each wheel carries its axle's tire (the kernel takes four at once)
+    return LadderModel(P=P, tire_model=np.array([tire_model[a] for a in axle], dtype=np.int64),
+                       tire_p=np.array([tire_p[a] for a in axle]),
                        gear_ratios=np.array(d.transmission.gear_ratios, dtype=float),
                        efficiencies=np.array(d.transmission.efficiencies, dtype=float), vehicle=vehicle)
 
@@ -298,6 +305,7 @@ def ladder_rhs(code, t, x, u_in, P, tire_model, tire_p, gears, effs, work, xdot)
         work[c] = 0.0
     lf = work[N_CHANNELS:N_CHANNELS + 10]
     tire = work[N_CHANNELS + 10:N_CHANNELS + 10 + TIRE_NOUT]
+    lanes = work[W_LADDER_LANES:W_LADDER_LANES + LANE_SIZE]
     m, iz = P[LP_MASS], P[LP_YAW_INERTIA]  # noqa: F821
     a, b, L = P[LP_CG_TO_FRONT], P[LP_CG_TO_REAR], P[LP_WHEELBASE]  # noqa: F821
     lim = P[LP_MAX_STEERING_WHEEL_ANGLE]  # noqa: F821
@@ -347,30 +355,38 @@ def ladder_rhs(code, t, x, u_in, P, tire_model, tire_p, gears, effs, work, xdot)
         alpha_f = math.atan(vwy / max(abs(vwx), V_LOW))  # ISO slip angle tan α = v_sy / |v_x|
         alpha_r = math.atan((vy - b * r) / den)
         fyf, fyr, fxf, fxr = 0.0, 0.0, 0.0, 0.0
-        mu_road = u_in[IN_ROAD_FRICTION]
-        for w in range(4):
+        for w in range(4):  # the four tires' inputs into the lane block, then one kernel call for the four
             axle = 0 if w < 2 else 1
             side = 1.0 if w % 2 == 0 else -1.0  # left, right
             base = 0.5 * (fz_axle_f if axle == 0 else fz_axle_r)
             fz = max(base - side * (dff if axle == 0 else dfr), 0.0)  # left wheels unload for ay > 0
-            alpha = alpha_f if axle == 0 else alpha_r
             radius = P[LP_RADIUS_FRONT] if axle == 0 else P[LP_RADIUS_REAR]  # noqa: F821
-            pres = P[LP_PRESSURE_FRONT] if axle == 0 else P[LP_PRESSURE_REAR]  # noqa: F821
             vwheel = vwx if axle == 0 else vx
-            tire_forces(tire_model[axle], tire_p[axle], fz, 0.0, alpha, 0.0, vwheel, vwheel / radius, pres,
-                        mu_road, tire)
-            fmax = tire[OUT_MUX] * fz
+            lanes[LANE_FZ * LANES + w] = fz
+            lanes[LANE_KAPPA * LANES + w] = 0.0
+            lanes[LANE_ALPHA * LANES + w] = alpha_f if axle == 0 else alpha_r
+            lanes[LANE_GAMMA * LANES + w] = 0.0
+            lanes[LANE_VX * LANES + w] = vwheel
+            lanes[LANE_OMEGA * LANES + w] = vwheel / radius
+            lanes[LANE_PRESSURE * LANES + w] = P[LP_PRESSURE_FRONT] if axle == 0 else P[LP_PRESSURE_REAR]  # noqa: F821
+            lanes[LANE_MU * LANES + w] = u_in[IN_ROAD_FRICTION]
+        tire_forces(tire_model, tire_p, lanes, tire)
+        for w in range(4):
+            axle = 0 if w < 2 else 1
+            fz = lanes[LANE_FZ * LANES + w]
+            fmax = lanes[(LANE_OUT + OUT_MUX) * LANES + w] * fz
             fx = 0.5 * (fx_f if axle == 0 else fx_r)
             if fmax > 0.0:
                 fx = min(max(fx, -0.999 * fmax), 0.999 * fmax)  # a tire transmits at most μx Fz
             else:
                 fx = 0.0
-            fy = tire[OUT_FY] * math.sqrt(1.0 - (fx / fmax) ** 2) if fmax > 0.0 else 0.0  # friction ellipse
+            fy0 = lanes[(LANE_OUT + OUT_FY) * LANES + w]
+            fy = fy0 * math.sqrt(1.0 - (fx / fmax) ** 2) if fmax > 0.0 else 0.0  # friction ellipse
             work[CH_FX + w] = fx
             work[CH_FY + w] = fy
             work[CH_FZ + w] = fz
-            work[CH_SLIP_ANGLE + w] = alpha
-            work[CH_WHEEL_SPEED + w] = vwheel / radius
+            work[CH_SLIP_ANGLE + w] = lanes[LANE_ALPHA * LANES + w]
+            work[CH_WHEEL_SPEED + w] = lanes[LANE_OMEGA * LANES + w]
             if axle == 0:
                 fyf += fy
                 fxf += fx
@@ -414,7 +430,8 @@ def ladder_rhs(code, t, x, u_in, P, tire_model, tire_p, gears, effs, work, xdot)
     work[CH_STEER_ANGLE + 1] = delta
 
 
-N_LADDER_WORK = N_CHANNELS + 10 + TIRE_NOUT
+W_LADDER_LANES = N_CHANNELS + 10 + TIRE_NOUT  # the four tires' lane block (tires.common.LANE_SIZE)
+N_LADDER_WORK = W_LADDER_LANES + LANE_SIZE
 
 
 @jit
@@ -428,6 +445,7 @@ def ladder_loop(code, x, P, tire_model, tire_p, gears, effs, inputs, input_dt, d
     4 non-finite state).
     """
     work = np.zeros(N_LADDER_WORK)
+    load_tire_lanes(tire_p, work[W_LADDER_LANES:W_LADDER_LANES + LANE_SIZE])
     k1 = np.zeros(N_LADDER_STATE)
     k2 = np.zeros(N_LADDER_STATE)
     k3 = np.zeros(N_LADDER_STATE)
