@@ -63,6 +63,25 @@ def test_split_mu_mirror_and_uniform(car, split):
     assert even.metrics["surface_valid"] == 0.0  # k_H/k_L = 1 < 2: not a split-μ surface
 
 
+def test_split_mu_yaw_moment_build_up_delay(car, split):
+    """The front axle's yaw-moment build-up delay (brakes.abs_yaw_delay_time, 1.5 s by default) against the
+    same car without it. A free body under a yaw moment that grows as t/T yaws t/(3T) as far in the time t
+    as under the full moment: 0.22 at 1 s for T = 1.5 s. The tires' cornering forces and the low-μ wheel's
+    own cycling spoil the proportion, so the bound is 0.5. The delay keeps the high-μ wheel below its
+    grip for a while, so the stop is longer than without it, and it is what brings the steering
+    corrections inside UN R13-H (120° in 2 s, 240° overall). On even friction both front wheels are
+    controlled alike: the stop on dry road is the same with and without it."""
+    undelayed_car = car.with_changes({"brakes.abs_yaw_delay_time": 0.0})
+    undelayed = run("split_mu_braking", undelayed_car).metrics
+    m = split.metrics
+    assert car.data.brakes.abs_yaw_delay_time == 1.5
+    assert 0.0 < m["yaw_1s"] < 0.5 * undelayed["yaw_1s"]
+    assert m["stopping_distance"] > undelayed["stopping_distance"]
+    assert m["correction_within_limits"] == 1.0
+    even = run("stopping_distance", car).metrics["stopping_distance"]
+    assert run("stopping_distance", undelayed_car).metrics["stopping_distance"] == pytest.approx(even, rel=1e-9)
+
+
 def test_acceleration_against_performance_theory(car):
     """0-100 km/h against analysis.performance.acceleration_run (ideal launch at the maximum-torque speed,
     instantaneous shifts): the run is slower by the shifts, each an interruption of the drive of the gear

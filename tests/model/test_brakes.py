@@ -37,7 +37,9 @@ from vdlab.model.brakes import (
     brake_speed_band,
     brake_torque_on_wheel,
     brake_torques,
+    yaw_delay_limit,
 )
+from vdlab.model.state import FR
 
 T_FRONT, T_REAR = 4000.0, 1300.0  # the default vehicle's axle torques at full pedal [N m]
 ONES = np.ones(4)
@@ -187,7 +189,8 @@ def _update(mode, lam, a_wheel, speed=20.0, pedal=1.0, enabled=1.0, select_low=1
     r, vx = 0.3, np.full(4, speed)
     omega = vx * (1.0 - np.asarray(lam)) / r
     return abs_mode_update(mode, omega, np.asarray(a_wheel) / r, np.full(4, r), vx, np.full(4, 0.8), speed,
-                           accel, pedal, enabled, select_low, LAM1, LAM2, DEC, ACC, ACC_HIGH, 0.02, 0.005, 2.0)
+                           accel, pedal, enabled, select_low, LAM1, LAM2, DEC, ACC, ACC_HIGH, 0.02, 0.005, 2.0,
+                           0.0, np.full(1, -1.0))
 
 
 def test_abs_mode_update_inactive_and_select_low():
@@ -209,6 +212,48 @@ def test_abs_mode_update_inactive_and_select_low():
     m = np.full(4, ABS_BUILD, dtype=np.int64)
     assert not _update(m, np.full(4, 0.05), np.full(4, -25.0), accel=-10.0)
     np.testing.assert_array_equal(m, ABS_BUILD)
+
+
+def test_yaw_delay_limit_holds_the_higher_front_pressure_to_the_other_plus_a_growing_margin():
+    """Limit = other ratio + band + clock/T: T = 1.5 s, 0.3 s after the first release the margin is
+    0.02 + 0.2; with the other wheel at 0.3 the limit is 0.52. Above it by more than the band: release;
+    above it: a build holds; at or below it, or once clock >= T, the wheel's own valve. Its phase is kept."""
+    build = abs_mode(ABS_BUILD, ABS_PHASE_NORMAL, 0)
+    released = yaw_delay_limit(build, 0.9, 0.3, 0.3, 1.5)
+    assert (abs_valve(released), abs_phase(released)) == (ABS_RELEASE, ABS_PHASE_NORMAL)
+    assert abs_valve(yaw_delay_limit(build, 0.53, 0.3, 0.3, 1.5)) == ABS_HOLD
+    slow = abs_mode(ABS_BUILD_SLOW, ABS_PHASE_STEP_BUILD, 4)
+    held = yaw_delay_limit(slow, 0.53, 0.3, 0.3, 1.5)
+    assert (abs_valve(held), abs_phase(held), abs_timer(held)) == (ABS_HOLD, ABS_PHASE_STEP_BUILD, 4)
+    assert yaw_delay_limit(build, 0.51, 0.3, 0.3, 1.5) == build
+    assert yaw_delay_limit(build, 0.9, 0.3, 1.5, 1.5) == build  # the delay is over
+    # the wheel with the lower pressure, or two wheels within the band, are left alone
+    assert yaw_delay_limit(build, 0.3, 0.9, 0.0, 1.5) == build
+    assert yaw_delay_limit(build, 0.81, 0.8, 0.0, 1.5) == build
+
+
+def test_yaw_delay_clock_starts_at_the_first_front_release_and_stops_with_the_pedal():
+    r, speed = 0.3, 20.0
+    vx = np.full(4, speed)
+
+    def update(mode, lam, clock, pedal=1.0, delay=1.5):
+        omega = vx * (1.0 - np.asarray(lam)) / r
+        abs_mode_update(mode, omega, np.full(4, -9.0) / r, np.full(4, r), vx, np.array([0.4, 1.0, 1.0, 1.0]),
+                        speed, -9.0, pedal, 1.0, 1.0, LAM1, LAM2, DEC, ACC, ACC_HIGH, 0.02, 0.005, 2.0, delay,
+                        clock)
+        return clock[0]
+
+    clock = np.full(1, -1.0)
+    mode = np.full(4, ABS_BUILD, dtype=np.int64)
+    assert update(mode, [0.05, 0.05, 0.05, 0.05], clock) == -1.0  # no wheel under control yet
+    assert update(mode, [0.2, 0.05, 0.05, 0.05], clock) == -1.0  # FL released in this cycle
+    assert update(mode, [0.2, 0.05, 0.05, 0.05], clock) == 0.0  # found released: the clock starts
+    assert update(mode, [0.2, 0.05, 0.05, 0.05], clock) == pytest.approx(0.005)
+    # FR at 1.0 against FL at 0.4 + 0.02 + 0.005/1.5: FR's valve releases, its phase stays NORMAL
+    assert (abs_valve(mode[FR]), abs_phase(mode[FR])) == (ABS_RELEASE, ABS_PHASE_NORMAL)
+    assert update(mode, [0.2, 0.05, 0.05, 0.05], clock, pedal=0.0) == -1.0  # pedal released: reset
+    assert update(np.full(4, abs_mode(ABS_RELEASE, ABS_PHASE_RELEASE, 1), dtype=np.int64),
+                  [0.2, 0.05, 0.05, 0.05], np.full(1, -1.0), delay=0.0) == -1.0  # off
 
 
 def test_abs_thresholds_must_be_ordered():
@@ -259,13 +304,14 @@ def _stop(abs_on, surface="dry", dt=1e-3, cycle=0.005, v0=20.0):
                          -(v - w * R) - abs(v) * u / SIGMA])
 
     every = max(1, round(cycle / dt))
+    clock = np.full(1, -1.0)  # the yaw-moment build-up delay is off: one wheel, no axle
     dist, log, n = 0.0, [], 0
     while x[0] > 0.05:
         k1 = f(x)
         if n % every == 0:
             four = lambda q: np.full(4, q)  # noqa: E731 - the same wheel in every slot
             abs_mode_update(mode, four(x[1]), four(k1[1]), four(R), four(x[0]), four(x[2]), x[0], k1[0], 1.0,
-                            float(abs_on), 1.0, *THRESHOLDS, every * dt, 2.0)
+                            float(abs_on), 1.0, *THRESHOLDS, every * dt, 2.0, 0.0, clock)
             k1 = f(x)
         log.append((n * dt, x[0], abs_wheel_slip(x[1], R, x[0])))
         k2 = f(x + 0.5 * dt * k1)

@@ -135,7 +135,8 @@ __all__ = [
     "ABS_RELEASE_RATE", "ABS_BUILD_RATE", "ABS_STEP_BUILD_RATIO", "ABS_ORIFICE_LINEAR", "ABS_SLIP_SPEED_MIN",
     "rear_pressure_ratio", "brake_torques",
     "brake_torque_on_wheel", "brake_speed_band", "abs_valve", "abs_phase", "abs_timer", "abs_mode",
-    "abs_wheel_mode", "abs_wheel_slip", "abs_mode_update", "abs_pressure_rates",
+    "abs_wheel_mode", "abs_wheel_slip", "abs_mode_update", "abs_pressure_rates", "yaw_delay_limit",
+    "YAW_DELAY_BAND",
 ]
 
 # braking-force distribution (Brakes.distribution), packed as float codes
@@ -166,6 +167,7 @@ ABS_BUILD_RATE = 8.0  # pressure-ratio build rate across the full head [1/s]: 0 
 ABS_STEP_BUILD_RATIO = 0.2  # stepped build's mean gradient over the build rate (5-10 times slower: Bosch)
 ABS_ORIFICE_LINEAR = 0.01  # pressure head below which the orifice flow is taken as linear [-]
 ABS_SLIP_SPEED_MIN = 0.5  # wheel speed below which the slip is taken against this speed [m/s]
+YAW_DELAY_BAND = 0.02  # the yaw-moment build-up delay's tolerance on the front pressure ratios [-]
 
 
 @jit
@@ -345,9 +347,36 @@ def abs_wheel_slip(omega, radius, wheel_vx):
 
 
 @jit
+def yaw_delay_limit(mode, factor, other_factor, clock, delay_time):
+    """A front wheel's mode under the yaw-moment build-up delay (Bosch Automotive Handbook, ABS: GMA).
+
+    On split friction the front wheel on the low-friction side locks first and
+    is released, while the other could brake at the full pressure: the brake
+    forces then differ by up to (μ_high - μ_low) m g / 2 at once and yaw the car
+    faster than a driver can counter-steer. So ``clock`` [s] after the first
+    release on the front axle, the wheel's pressure ratio ``factor`` may exceed
+    the other front wheel's ``other_factor`` by at most
+    YAW_DELAY_BAND + ``clock / delay_time``: above that by more than the band its
+    valve releases, above it a build holds. The wheel's control phase is kept;
+    after ``delay_time`` the limit is gone. On even friction both front wheels
+    are controlled alike, their ratios stay within the band and nothing changes.
+    """
+    allowed = YAW_DELAY_BAND + clock / delay_time
+    if allowed >= 1.0:
+        return mode
+    limit = other_factor + allowed
+    valve = abs_valve(mode)
+    if factor > limit + YAW_DELAY_BAND and valve != ABS_RELEASE:
+        return abs_mode(ABS_RELEASE, abs_phase(mode), abs_timer(mode))
+    if factor > limit and (valve == ABS_BUILD or valve == ABS_BUILD_SLOW):
+        return abs_mode(ABS_HOLD, abs_phase(mode), abs_timer(mode))
+    return mode
+
+
+@jit
 def abs_mode_update(mode, omega, omega_dot, radius, wheel_vx, factor, speed, accel, pedal, abs_enabled,
                     rear_select_low, slip_release, slip_apply, decel_threshold, accel_threshold,
-                    accel_high_threshold, hold_time, cycle_time, min_speed):
+                    accel_high_threshold, hold_time, cycle_time, min_speed, yaw_delay_time, yaw_delay_clock):
     """One ABS control cycle: update each wheel's mode in place; True when a valve state changed.
 
     Parameters
@@ -376,10 +405,23 @@ def abs_mode_update(mode, omega, omega_dot, radius, wheel_vx, factor, speed, acc
         The control cycle [s] (converts the hold time into cycles).
     min_speed : float
         ABS inactive below this speed [m/s].
+    yaw_delay_time : float
+        Yaw-moment build-up delay [s] (:func:`yaw_delay_limit`; 0: off).
+    yaw_delay_clock : 1-D float64 array (1,)
+        In/out: time since the first release of a front wheel in this stop [s], < 0 before it.
     """
     active = abs_enabled > 0.5 and abs(speed) >= min_speed and pedal > 0.0
     hold_cycles = _cycles(hold_time, cycle_time)
     select_low = rear_select_low > 0.5
+    # the delay's clock starts at the first cycle that finds a front wheel under control
+    clock = yaw_delay_clock[0]
+    if not active or yaw_delay_time <= 0.0:
+        clock = -1.0
+    elif clock >= 0.0:
+        clock += cycle_time
+    elif abs_phase(mode[FL]) != ABS_PHASE_NORMAL or abs_phase(mode[FR]) != ABS_PHASE_NORMAL:
+        clock = 0.0
+    yaw_delay_clock[0] = clock
     changed = False
     for j in range(N_WHEELS):
         old = abs_valve(mode[j])
@@ -397,6 +439,8 @@ def abs_mode_update(mode, omega, omega_dot, radius, wheel_vx, factor, speed, acc
             new = abs_wheel_mode(mode[j], abs_wheel_slip(omega[c], radius[c], wheel_vx[c]), a, factor[c],
                                  slip_release, slip_apply, decel_threshold, accel_threshold, accel_high_threshold,
                                  hold_cycles)
+            if (j == FL or j == FR) and clock >= 0.0:
+                new = yaw_delay_limit(new, factor[j], factor[FR if j == FL else FL], clock, yaw_delay_time)
         mode[j] = new
         changed = changed or abs_valve(new) != old
     return changed

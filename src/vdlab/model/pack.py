@@ -114,6 +114,7 @@ _LAYOUT = (
     ("abs_hold_time", 1, "s", "ABS hold after a release before a further release step"),
     ("abs_min_speed", 1, "m/s", "ABS inactive below this speed"),
     ("abs_cycle_time", 1, "s", "ABS control-loop period"),
+    ("abs_yaw_delay_time", 1, "s", "ABS yaw-moment build-up delay on the front axle (0: off)"),
     ("rollover_angle", 1, "rad", "|roll| beyond which the run stops (rollover)"),
     ("lift_off_time", 1, "s", "two wheels off the ground longer than this stops the run"),
 )
@@ -363,6 +364,7 @@ def pack_vehicle(vehicle) -> VehicleModel:
     put("abs_hold_time", br.abs_hold_time)
     put("abs_min_speed", br.abs_min_speed)
     put("abs_cycle_time", br.abs_cycle_time)
+    put("abs_yaw_delay_time", br.abs_yaw_delay_time)
     put("rollover_angle", np.radians(60.0))
     put("lift_off_time", 0.5)
     return VehicleModel(P=P, tire_model=tire_model, tire_p=tire_p, tables=np.array(tables, dtype=float),

@@ -450,6 +450,11 @@ class Brakes(Section):
     abs_cycle_time: quantity("s", "ABS control-loop period: the controller reads the wheel speeds and "
                              "accelerations and sets the valve modes once per cycle (production units "
                              "run every 5-10 ms)", default=0.005, typical=(0.002, 0.01), gt=0, le=0.05)
+    abs_yaw_delay_time: quantity("s", "ABS yaw-moment build-up delay (GMA): after the first release of one front "
+                                 "wheel, the other front wheel's pressure ratio may exceed it by at most the "
+                                 "elapsed time over this time, so that on split friction the yaw moment of "
+                                 "the brakes grows slowly enough for the driver to counter-steer; 0: off",
+                                 default=1.5, typical=(0.5, 2.0), ge=0, le=5.0)
 
     @model_validator(mode="after")
     def _consistent(self):

@@ -65,7 +65,8 @@ RD_STOP_S = RD_HELD + N_INPUTS  # distance s at a road or path stop [m]
 RD_STOP_DEVIATION = RD_STOP_S + 1  # lateral deviation at a path stop [m]
 RD_SMOOTH_STEPS = RD_STOP_DEVIATION + 1  # multistep methods: slopes recorded since the last discrete change
 RD_LAST_DISCRETE = RD_SMOOTH_STEPS + 1  # the discrete signature of the step before (loop.discrete_signature)
-N_RUN_DATA = RD_LAST_DISCRETE + 1
+RD_YAW_DELAY_CLOCK = RD_LAST_DISCRETE + 1  # ABS: time since the front axle's first release (< 0: none yet)
+N_RUN_DATA = RD_YAW_DELAY_CLOCK + 1
 
 # driver record drv[D_*]
 D_ACTIVE = 0  # 1: a closed-loop driver runs
@@ -113,6 +114,7 @@ def new_run_data() -> np.ndarray:
     """Run data at t = 0: time 0, no steps, ABS modes BUILD, road hints unknown (-1)."""
     rd = np.zeros(N_RUN_DATA)
     rd[RD_ABS_MODE:RD_ABS_MODE + 4] = ABS_BUILD
+    rd[RD_YAW_DELAY_CLOCK] = -1.0
     rd[RD_HINT:RD_HINT + 4] = -1.0
     rd[RD_HINT_CG] = -1.0
     rd[RD_CUT] = 1.0

@@ -58,7 +58,8 @@ from vdlab.model.contact import RC_LATERAL, RC_N, RC_S
 from vdlab.model.derivatives import N_WORK, W_BCAP, W_DT, W_HINT, W_HINT_NEW, W_LANES, W_OMEGA_EPS, W_RE, rhs
 from vdlab.model.pack import P_ABS_ACCEL_HIGH_THRESHOLD, P_ABS_ACCEL_THRESHOLD, P_ABS_CYCLE_TIME, \
     P_ABS_DECEL_THRESHOLD, P_ABS_ENABLED, P_ABS_HOLD_TIME, P_ABS_MIN_SPEED, P_ABS_REAR_SELECT_LOW, \
-    P_ABS_SLIP_APPLY, P_ABS_SLIP_RELEASE, P_BRAKE_CAPACITY, P_LIFT_OFF_TIME, P_ROLLOVER_ANGLE, P_WHEEL_INERTIA
+    P_ABS_SLIP_APPLY, P_ABS_SLIP_RELEASE, P_ABS_YAW_DELAY_TIME, P_BRAKE_CAPACITY, P_LIFT_OFF_TIME, \
+    P_ROLLOVER_ANGLE, P_WHEEL_INERTIA
 from vdlab.model.state import N_STATE, X_ABS, X_DRIVER_SPEED, X_DRIVER_STEER, X_OMEGA, X_ROLL
 from vdlab.model.tires.common import LANE_SIZE
 from vdlab.model.tires.kernel import load_tire_lanes
@@ -70,8 +71,8 @@ from vdlab.sim.driver_stage import (CTRL_DRIVER_UNTIL, CTRL_HOLD_FROM, D_ACTIVE,
                                     D_PATH_LENGTH, D_ROAD_CHECK, D_ROAD_MARGIN, D_STOP_AT_END, N_DRIVER,
                                     N_RUN_DATA, RD_ABS_MODE, RD_CUT, RD_GEAR_STATE, RD_HELD, RD_HINT,
                                     RD_LAST_DISCRETE, RD_LIFT_TIMER, RD_PATH_HINT, RD_SMOOTH_STEPS, RD_STEP,
-                                    RD_STOP_DEVIATION, RD_STOP_S, RD_TIME, DriverArrays, driver_stage,
-                                    driver_step, new_run_data, open_loop_driver)
+                                    RD_STOP_DEVIATION, RD_STOP_S, RD_TIME, RD_YAW_DELAY_CLOCK, DriverArrays,
+                                    driver_stage, driver_step, new_run_data, open_loop_driver)
 from vdlab.sim.driver_stage import channel_source as _channel_source
 from vdlab.sim.inputs import IN_GEAR, N_INPUTS
 from vdlab.sim.integrators import AB3_HISTORY, MULTISTEP, TABLEAUS, ab3_step, rk_combine, rk_stage_point
@@ -304,7 +305,8 @@ def run_loop(x, P, tire_model, tire_p, tables, road, inputs, input_dt, dt, n_ste
                                       work[CH_AX], work[CH_BRAKE_PEDAL], P[P_ABS_ENABLED], P[P_ABS_REAR_SELECT_LOW],
                                       P[P_ABS_SLIP_RELEASE], P[P_ABS_SLIP_APPLY], P[P_ABS_DECEL_THRESHOLD],
                                       P[P_ABS_ACCEL_THRESHOLD], P[P_ABS_ACCEL_HIGH_THRESHOLD], P[P_ABS_HOLD_TIME],
-                                      abs_every * dt, P[P_ABS_MIN_SPEED])
+                                      abs_every * dt, P[P_ABS_MIN_SPEED], P[P_ABS_YAW_DELAY_TIME],
+                                      run_data[RD_YAW_DELAY_CLOCK:RD_YAW_DELAY_CLOCK + 1])
             # the valve slopes of the new modes replace the rhs's (between cycles the modes are the ones it used)
             abs_pressure_rates(mode, x[X_ABS:X_ABS + 4], ABS_RELEASE_RATE, ABS_BUILD_RATE, k1[X_ABS:X_ABS + 4])
         multistep_ok = False
