@@ -47,37 +47,28 @@ XY_OUTPUTS = (OUT_FX, OUT_FY, OUT_MZ, OUT_MX, OUT_MUX, OUT_MUY, OUT_RE)
 @jit
 def tire_forces(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
     """Forces of the model ``model_id`` into ``out`` (SI, ISO-W; see common.py)."""
-    if model_id == TIRE_DUGOFF:
-        dugoff_forces(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out)
-    elif model_id == TIRE_PACEJKA89:
-        pacejka89_forces(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out)
-    elif model_id == TIRE_MF:
+    if model_id == TIRE_MF:
         mf_forces(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out)
     else:
-        for i in range(out.shape[0]):
-            out[i] = np.nan  # unknown id: the run loop's finiteness check stops the run
+        _closed_form_forces(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, False)
 
 
 @jit
 def tire_forces_xy(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
     """``tire_forces`` restricted to ``XY_OUTPUTS`` (the rest of ``out`` is 0): the vehicle loop's path."""
-    if model_id == TIRE_DUGOFF:
-        dugoff_forces_xy(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out)
-    elif model_id == TIRE_PACEJKA89:
-        pacejka89_forces_xy(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out)
-    elif model_id == TIRE_MF:
+    if model_id == TIRE_MF:
         mf_forces_xy(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out)
     else:
-        for i in range(out.shape[0]):
-            out[i] = np.nan  # unknown id: the run loop's finiteness check stops the run
+        _closed_form_forces(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, True)
 
 
 @jit
 def _closed_form_forces(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, xy):
     """Dugoff or Pacejka '89 (``xy``: their forces-only path) into ``out``; NaN for an unknown id.
 
-    The callers that also take Magic Formula tires send those through the lane
-    kernels, so that a compiled caller carries one copy of the large MF kernel.
+    The dispatchers send Magic Formula tires to their kernel themselves, the
+    one-tire one or the lane kernel, so that a compiled caller of the lane
+    kernels carries no second copy of that large kernel.
     """
     if model_id == TIRE_DUGOFF:
         if xy:
@@ -158,4 +149,3 @@ def tire_evaluate(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_
                             pressure[i], mu_road[i], buf, False)
         res[i, :] = buf
     return res
-
