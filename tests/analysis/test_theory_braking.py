@@ -4,8 +4,6 @@ Hatchback: P = 1380 * 9.81 = 13537.8 N, l1 = 1.028, l2 = 1.608, L = 2.636, h = 0
 brake torques 4000 / 1300 N m on equal radii -> fixed front share β = 4000/5300 = 0.754717.
 """
 
-import math
-
 import numpy as np
 import pytest
 

@@ -8,7 +8,6 @@ l2 = 1.608, L = 2.636 m, i_s = 14.5.
 
 import math
 
-import numpy as np
 import pytest
 
 import vdlab

@@ -12,7 +12,6 @@ from vdlab.model.powertrain import (
     DL_CLUTCH_TORQUE,
     DL_EFFICIENCY,
     DL_ENGINE_ACCEL,
-    DL_ENGINE_TORQUE,
     DL_GEARBOX_INPUT_SPEED,
     DL_NOUT,
     DL_TOTAL_RATIO,
