@@ -22,8 +22,7 @@ import numpy as np
 from vdlab.io.tir import read_tir
 from vdlab.jit import jit
 from vdlab.model.tires.common import (
-    LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_SIZE, LANE_VX,
-    LANES, OUT_FX, OUT_FY, OUT_MZ, TIRE_NOUT, TIRE_NPAR,
+    LANE_SIZE, LANES, OUT_FX, OUT_FY, OUT_MZ, TIRE_NOUT, lane_output, load_lane, set_lane_inputs,
 )
 from vdlab.model.tires.mf61 import mf_forces, mf_forces_lanes, mf_forces_lanes_xy, pack_mf
 
@@ -53,28 +52,20 @@ def four_lane_loop(p, n, forces_only):
     """The same n iterations through the lane kernel, the four tires in one call."""
     lanes = np.zeros(LANE_SIZE)
     for w in range(LANES):
-        for k in range(TIRE_NPAR):
-            lanes[k * LANES + w] = p[k]
+        load_lane(lanes, w, p)
     total = 0.0
     for i in range(n):
         phase = 1e-4 * i
         for w in range(WHEELS):
             vx = 20.0 + 0.001 * (i % 1000)
-            lanes[LANE_FZ * LANES + w] = 6752.0 * (1.0 + 0.3 * math.sin(phase + w))
-            lanes[LANE_KAPPA * LANES + w] = 0.1 * math.sin(3.0 * phase + 0.5 * w)
-            lanes[LANE_ALPHA * LANES + w] = 0.08 * math.cos(2.0 * phase + w)
-            lanes[LANE_GAMMA * LANES + w] = 0.02 * (w - 1.5)
-            lanes[LANE_VX * LANES + w] = vx
-            lanes[LANE_OMEGA * LANES + w] = vx / 0.3855
-            lanes[LANE_PRESSURE * LANES + w] = 2.6e5
-            lanes[LANE_MU * LANES + w] = 1.0
+            set_lane_inputs(lanes, w, 6752.0 * (1.0 + 0.3 * math.sin(phase + w)), 0.1 * math.sin(3.0 * phase + 0.5 * w),
+                            0.08 * math.cos(2.0 * phase + w), 0.02 * (w - 1.5), vx, vx / 0.3855, 2.6e5, 1.0)
         if forces_only:
             mf_forces_lanes_xy(lanes)
         else:
             mf_forces_lanes(lanes)
         for w in range(WHEELS):
-            total += (lanes[(LANE_OUT + OUT_FX) * LANES + w] + lanes[(LANE_OUT + OUT_FY) * LANES + w]
-                      + lanes[(LANE_OUT + OUT_MZ) * LANES + w])
+            total += lane_output(lanes, w, OUT_FX) + lane_output(lanes, w, OUT_FY) + lane_output(lanes, w, OUT_MZ)
     return total
 
 

@@ -21,10 +21,7 @@ from rich.table import Table
 
 from vdlab import tires
 from vdlab.jit import jit
-from vdlab.model.tires.common import (
-    LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_SIZE, LANE_VX,
-    LANES, OUT_FX, OUT_FY, OUT_MZ, TIRE_NOUT,
-)
+from vdlab.model.tires.common import LANE_SIZE, LANES, OUT_FX, OUT_FY, OUT_MZ, TIRE_NOUT, lane_output, set_lane_inputs
 from vdlab.model.tires.kernel import load_tire_lanes, tire_forces, tire_forces_lanes_xy, tire_forces_xy
 
 TIR = Path(__file__).resolve().parents[1] / "src/vdlab/library/tires/MagicFormula61_Parameters.tir"
@@ -59,18 +56,11 @@ def lane_loop(tire_model, tire_p, n, pressure):
     for i in range(n):
         s = (i % 1000) * 1e-3
         for w in range(LANES):
-            lanes[LANE_FZ * LANES + w] = 3000.0 + 500.0 * w + 1000.0 * s
-            lanes[LANE_KAPPA * LANES + w] = 0.2 * s - 0.1
-            lanes[LANE_ALPHA * LANES + w] = 0.1 * s - 0.05 + 0.01 * w
-            lanes[LANE_GAMMA * LANES + w] = 0.01
-            lanes[LANE_VX * LANES + w] = 20.0
-            lanes[LANE_OMEGA * LANES + w] = 66.0
-            lanes[LANE_PRESSURE * LANES + w] = pressure
-            lanes[LANE_MU * LANES + w] = 1.0
+            set_lane_inputs(lanes, w, 3000.0 + 500.0 * w + 1000.0 * s, 0.2 * s - 0.1, 0.1 * s - 0.05 + 0.01 * w,
+                            0.01, 20.0, 66.0, pressure, 1.0)
         tire_forces_lanes_xy(tire_model, tire_p, lanes, out)
         for w in range(LANES):
-            acc += (lanes[(LANE_OUT + OUT_FX) * LANES + w] + lanes[(LANE_OUT + OUT_FY) * LANES + w]
-                    + lanes[(LANE_OUT + OUT_MZ) * LANES + w])
+            acc += lane_output(lanes, w, OUT_FX) + lane_output(lanes, w, OUT_FY) + lane_output(lanes, w, OUT_MZ)
     return acc
 
 

@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from vdlab.jit import jit
 from vdlab.model.body import body_accelerations, euler_rates, rotation_body_to_earth
 from vdlab.model.brakes import ABS_BUILD_RATE, ABS_RELEASE_RATE, abs_pressure_rates, brake_torque_on_wheel, \
@@ -52,12 +54,11 @@ from vdlab.model.state import (
 )
 from vdlab.model.suspension import damper_force, jacking_force, spring_force, stop_force
 from vdlab.model.tires.common import (
-    LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_SIZE, LANE_VX,
-    LANES, OUT_FX, OUT_FY, OUT_MUX, OUT_MUY, OUT_MX, OUT_MZ, OUT_RE, TIRE_NOUT,
+    LANE_SIZE, OUT_FX, OUT_FY, OUT_MUX, OUT_MUY, OUT_MX, OUT_MZ, OUT_RE, TIRE_NOUT, lane_output, set_lane_inputs,
 )
-# the forces-only path: the same Fx, Fy, Mz, Mx, Re and friction as the full kernel, bit for bit,
-# without the outputs the loop does not read (My, stiffnesses, relaxation lengths)
 from vdlab.model.tires.kernel import load_tire_lanes
+# the forces-only path of the four tires at once: the same Fx, Fy, Mz, Mx, Re and friction as the full
+# kernel, bit for bit, without the outputs the loop does not read (My, stiffnesses, relaxation lengths)
 from vdlab.model.tires.kernel import tire_forces_lanes_xy as tire_forces
 from vdlab.model.tires.transient import damped_forces, low_speed_damping, transient_slip_rates, \
     transient_slips
@@ -77,7 +78,7 @@ from vdlab.sim.inputs import IN_BRAKE, IN_CLUTCH, IN_GEAR, IN_ROAD_FRICTION, IN_
 from vdlab.model.aero import aero_forces
 from vdlab.model.steering import road_wheel_angles
 
-__all__ = ["rhs", "N_WORK", "W_LANES", "new_work", "record_inputs"]
+__all__ = ["rhs", "N_WORK", "new_work", "record_inputs"]
 
 # ---- scratch slots after the channels --------------------------------------------------------------
 W_R = N_CHANNELS  # body -> earth rotation (9)
@@ -117,11 +118,10 @@ W_LANES = W_WHEEL_VY + 4  # the four tires' lane block (tires.common.LANE_SIZE):
 N_WORK = W_LANES + LANE_SIZE
 
 
+@jit
 def new_work(tire_p):
     """A zeroed work array of length N_WORK (one per run), road hints unknown (-1), the tires'
     coefficients ``tire_p`` (4 x TIRE_NPAR) in the lane block."""
-    import numpy as np
-
     work = np.zeros(N_WORK)
     work[W_HINT:W_HINT + 4] = -1.0
     load_tire_lanes(tire_p, work[W_LANES:W_LANES + LANE_SIZE])
@@ -267,14 +267,8 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
                                        P[P_RELAXATION_Y + i])  # relaxation lengths at the static load (see pack)
         work[CH_SLIP_RATIO + i] = kappa
         work[CH_SLIP_ANGLE + i] = alpha
-        lanes[LANE_FZ * LANES + i] = work[CH_FZ + i]
-        lanes[LANE_KAPPA * LANES + i] = kappa
-        lanes[LANE_ALPHA * LANES + i] = alpha
-        lanes[LANE_GAMMA * LANES + i] = ax7[6]
-        lanes[LANE_VX * LANES + i] = work[CH_WHEEL_VX + i]
-        lanes[LANE_OMEGA * LANES + i] = x[X_OMEGA + i]
-        lanes[LANE_PRESSURE * LANES + i] = P[P_TIRE_PRESSURE + i]
-        lanes[LANE_MU * LANES + i] = work[W_MU + i]
+        set_lane_inputs(lanes, i, work[CH_FZ + i], kappa, alpha, ax7[6], work[CH_WHEEL_VX + i], x[X_OMEGA + i],
+                        P[P_TIRE_PRESSURE + i], work[W_MU + i])
     tire_forces(tire_model, tire_p, lanes, out)
     for i in range(4):
         kn = W_N + 3 * i
@@ -283,7 +277,7 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
         fz = work[CH_FZ + i]
         omega = x[X_OMEGA + i]
         vxw = work[CH_WHEEL_VX + i]
-        re = lanes[(LANE_OUT + OUT_RE) * LANES + i]
+        re = lane_output(lanes, i, OUT_RE)
         work[W_RE + i] = re
         v_sx = vxw - omega * re  # longitudinal slip speed of the contact point
         v_sy = work[W_WHEEL_VY + i]
@@ -296,14 +290,13 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
         xdot[X_TIRE_V + i] = tmp2[1]
         kx = low_speed_damping(P[P_LOWSPEED_DAMPING_X + i], vabs, P[P_LOWSPEED_LIMIT])
         ky = low_speed_damping(P[P_LOWSPEED_DAMPING_Y + i], vabs, P[P_LOWSPEED_LIMIT])
-        damped_forces(lanes[(LANE_OUT + OUT_FX) * LANES + i], lanes[(LANE_OUT + OUT_FY) * LANES + i], v_sx, v_sy,
-                      kx, ky, lanes[(LANE_OUT + OUT_MUX) * LANES + i] * fz,
-                      lanes[(LANE_OUT + OUT_MUY) * LANES + i] * fz, tmp2)
+        damped_forces(lane_output(lanes, i, OUT_FX), lane_output(lanes, i, OUT_FY), v_sx, v_sy, kx, ky,
+                      lane_output(lanes, i, OUT_MUX) * fz, lane_output(lanes, i, OUT_MUY) * fz, tmp2)
         fx, fy = tmp2[0], tmp2[1]
         if fz <= 0.0:
             fx = 0.0
             fy = 0.0
-        mz, mx = lanes[(LANE_OUT + OUT_MZ) * LANES + i], lanes[(LANE_OUT + OUT_MX) * LANES + i]
+        mz, mx = lane_output(lanes, i, OUT_MZ), lane_output(lanes, i, OUT_MX)
         work[CH_FX + i] = fx
         work[CH_FY + i] = fy
         work[CH_MZ + i] = mz

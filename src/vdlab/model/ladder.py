@@ -54,8 +54,7 @@ from vdlab.jit import jit
 from vdlab.model.derivatives import record_inputs
 from vdlab.model.powertrain import engine_torque, gear_ratio_and_efficiency
 from vdlab.model.tires.common import (
-    LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_SIZE, LANE_VX,
-    LANES, OUT_FY, OUT_MUX, TIRE_NOUT,
+    LANE_ALPHA, LANE_FZ, LANE_OMEGA, LANE_SIZE, LANES, OUT_FY, OUT_MUX, TIRE_NOUT, lane_output, set_lane_inputs,
 )
 from vdlab.model.tires.kernel import load_tire_lanes
 from vdlab.model.tires.kernel import tire_forces_lanes_xy as tire_forces
@@ -362,25 +361,20 @@ def ladder_rhs(code, t, x, u_in, P, tire_model, tire_p, gears, effs, work, xdot)
             fz = max(base - side * (dff if axle == 0 else dfr), 0.0)  # left wheels unload for ay > 0
             radius = P[LP_RADIUS_FRONT] if axle == 0 else P[LP_RADIUS_REAR]  # noqa: F821
             vwheel = vwx if axle == 0 else vx
-            lanes[LANE_FZ * LANES + w] = fz
-            lanes[LANE_KAPPA * LANES + w] = 0.0
-            lanes[LANE_ALPHA * LANES + w] = alpha_f if axle == 0 else alpha_r
-            lanes[LANE_GAMMA * LANES + w] = 0.0
-            lanes[LANE_VX * LANES + w] = vwheel
-            lanes[LANE_OMEGA * LANES + w] = vwheel / radius
-            lanes[LANE_PRESSURE * LANES + w] = P[LP_PRESSURE_FRONT] if axle == 0 else P[LP_PRESSURE_REAR]  # noqa: F821
-            lanes[LANE_MU * LANES + w] = u_in[IN_ROAD_FRICTION]
+            pres = P[LP_PRESSURE_FRONT] if axle == 0 else P[LP_PRESSURE_REAR]  # noqa: F821
+            set_lane_inputs(lanes, w, fz, 0.0, alpha_f if axle == 0 else alpha_r, 0.0, vwheel, vwheel / radius, pres,
+                            u_in[IN_ROAD_FRICTION])
         tire_forces(tire_model, tire_p, lanes, tire)
         for w in range(4):
             axle = 0 if w < 2 else 1
             fz = lanes[LANE_FZ * LANES + w]
-            fmax = lanes[(LANE_OUT + OUT_MUX) * LANES + w] * fz
+            fmax = lane_output(lanes, w, OUT_MUX) * fz
             fx = 0.5 * (fx_f if axle == 0 else fx_r)
             if fmax > 0.0:
                 fx = min(max(fx, -0.999 * fmax), 0.999 * fmax)  # a tire transmits at most μx Fz
             else:
                 fx = 0.0
-            fy0 = lanes[(LANE_OUT + OUT_FY) * LANES + w]
+            fy0 = lane_output(lanes, w, OUT_FY)
             fy = fy0 * math.sqrt(1.0 - (fx / fmax) ** 2) if fmax > 0.0 else 0.0  # friction ellipse
             work[CH_FX + w] = fx
             work[CH_FY + w] = fy

@@ -55,14 +55,12 @@ from vdlab.jit import jit
 from vdlab.model.brakes import ABS_BUILD_RATE, ABS_RELEASE_RATE, abs_mode_update, abs_pressure_rates, \
     brake_speed_band
 from vdlab.model.contact import RC_LATERAL, RC_N, RC_S
-from vdlab.model.derivatives import N_WORK, W_BCAP, W_DT, W_HINT, W_HINT_NEW, W_LANES, W_OMEGA_EPS, W_RE, rhs
+from vdlab.model.derivatives import W_BCAP, W_DT, W_HINT, W_HINT_NEW, W_OMEGA_EPS, W_RE, new_work, rhs
 from vdlab.model.pack import P_ABS_ACCEL_HIGH_THRESHOLD, P_ABS_ACCEL_THRESHOLD, P_ABS_CYCLE_TIME, \
     P_ABS_DECEL_THRESHOLD, P_ABS_ENABLED, P_ABS_HOLD_TIME, P_ABS_MIN_SPEED, P_ABS_REAR_SELECT_LOW, \
     P_ABS_SLIP_APPLY, P_ABS_SLIP_RELEASE, P_ABS_YAW_DELAY_TIME, P_BRAKE_CAPACITY, P_LIFT_OFF_TIME, \
     P_ROLLOVER_ANGLE, P_WHEEL_INERTIA
 from vdlab.model.state import N_STATE, X_ABS, X_DRIVER_SPEED, X_DRIVER_STEER, X_OMEGA, X_ROLL
-from vdlab.model.tires.common import LANE_SIZE
-from vdlab.model.tires.kernel import load_tire_lanes
 from vdlab.road.lookup import BEFORE_START, OFF_SIDE, PAST_END, road_status
 from vdlab.sim.channels import CH_AX, CH_BRAKE_PEDAL, CH_FZ, CH_LATERAL_DEVIATION, CH_PATH_DISTANCE, CH_SPEED, \
     CH_THROTTLE, CH_WHEEL_VX, N_CHANNELS
@@ -221,8 +219,7 @@ def run_loop(x, P, tire_model, tire_p, tables, road, inputs, input_dt, dt, n_ste
     chunk ended without the run ending.
     """
     n_stages = w.shape[0]
-    work = np.zeros(N_WORK)
-    load_tire_lanes(tire_p, work[W_LANES:W_LANES + LANE_SIZE])
+    work = new_work(tire_p)
     K = np.zeros((n_stages, N_STATE))  # the stage slopes
     k1 = K[0]  # the first stage: the rhs at the step's start (the recorded row)
     xs = np.zeros(N_STATE)

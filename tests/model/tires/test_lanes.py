@@ -77,7 +77,8 @@ def test_each_lane_equals_the_one_tire_kernel_bit_for_bit(four_tires, lane_kerne
 
 
 def test_vehicle_dispatch_mixed_models_go_tire_by_tire_with_the_same_numbers(four_tires, tire_grid):
-    """Three MF tires and one Dugoff tire: no vector path, every lane through tire_forces_xy."""
+    """Three MF tires and one Dugoff tire: the MF lanes from the vector kernel, the Dugoff lane tire by
+    tire; every lane equals tire_forces_xy bit for bit."""
     dug = tires.dugoff(60000.0, 80000.0, 0.9)
     tire_p = four_tires.copy()
     tire_p[2] = np.array(dug.p)

@@ -72,6 +72,32 @@ LANE_SIZE = LANE_ROWS * LANES
 
 
 @jit
+def load_lane(lanes, w, p):
+    """The coefficients ``p`` (float64[TIRE_NPAR]) into lane w of the lane block ``lanes``."""
+    for k in range(TIRE_NPAR):
+        lanes[k * LANES + w] = p[k]
+
+
+@jit
+def set_lane_inputs(lanes, w, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road):
+    """Lane w's kernel inputs (the arguments of the common contract, SI) into the lane block."""
+    lanes[LANE_FZ * LANES + w] = fz
+    lanes[LANE_KAPPA * LANES + w] = kappa
+    lanes[LANE_ALPHA * LANES + w] = alpha
+    lanes[LANE_GAMMA * LANES + w] = gamma
+    lanes[LANE_VX * LANES + w] = vx
+    lanes[LANE_OMEGA * LANES + w] = omega
+    lanes[LANE_PRESSURE * LANES + w] = pressure
+    lanes[LANE_MU * LANES + w] = mu_road
+
+
+@jit
+def lane_output(lanes, w, k):
+    """Output k (an OUT_* index) of lane w."""
+    return lanes[(LANE_OUT + k) * LANES + w]
+
+
+@jit
 def approximate_rolling_radius(r0, kz, fz):
     """Effective rolling radius Re = R0 - deflection/3 [m] (Pacejka TVD §9.2), for the models
     without a radius formula of their own; R0 without load or without a vertical stiffness."""

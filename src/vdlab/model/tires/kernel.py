@@ -29,8 +29,8 @@ import numpy as np
 from vdlab.jit import jit
 from vdlab.model.tires.common import (
     LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_VX, LANES,
-    OUT_FX, OUT_FY, OUT_MUX, OUT_MUY, OUT_MX, OUT_MZ, OUT_RE, TIRE_DUGOFF, TIRE_MF, TIRE_NOUT, TIRE_NPAR,
-    TIRE_PACEJKA89,
+    OUT_FX, OUT_FY, OUT_MUX, OUT_MUY, OUT_MX, OUT_MZ, OUT_RE, TIRE_DUGOFF, TIRE_MF, TIRE_NOUT, TIRE_PACEJKA89,
+    load_lane,
 )
 from vdlab.model.tires.dugoff import dugoff_forces, dugoff_forces_xy
 from vdlab.model.tires.pacejka89 import pacejka89_forces, pacejka89_forces_xy
@@ -89,8 +89,7 @@ def _closed_form_forces(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressur
 def load_tire_lanes(tire_p, lanes):
     """Wheel w's coefficients ``tire_p[w]`` into lane w of the lane block ``lanes`` (once per run)."""
     for w in range(LANES):
-        for k in range(TIRE_NPAR):
-            lanes[k * LANES + w] = tire_p[w, k]
+        load_lane(lanes, w, tire_p[w])
 
 
 @jit
@@ -116,7 +115,7 @@ def tire_forces_lanes_xy(tire_model, tire_p, lanes, out):
                             lanes[LANE_VX * LANES + w], lanes[LANE_OMEGA * LANES + w],
                             lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w], out, True)
         for k in range(TIRE_NOUT):
-            lanes[(LANE_OUT + k) * LANES + w] = out[k]
+            lanes[(LANE_OUT + k) * LANES + w] = out[k]  # (lane_output's slot)
 
 
 @jit

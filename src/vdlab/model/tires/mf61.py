@@ -62,8 +62,8 @@ from vdlab.jit import jit
 from vdlab.model.tires import elementary as em
 from vdlab.model.tires.common import (
     LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_SIZE,
-    LANE_VX, LANES, OUT_FX, OUT_FY, OUT_KXK, OUT_KYA, OUT_MUX, OUT_MUY, OUT_MX, OUT_MY, OUT_MZ, OUT_MZR,
-    OUT_RE, OUT_SIGMA_X, OUT_SIGMA_Y, OUT_TRAIL, TIRE_NOUT, TIRE_NPAR,
+    LANE_VX, LANES, OUT_FX, OUT_FY, OUT_KXK, OUT_KYA, OUT_MUX, OUT_MUY, OUT_MX, OUT_MY, OUT_MZ, OUT_MZR, OUT_RE,
+    OUT_SIGMA_X, OUT_SIGMA_Y, OUT_TRAIL, TIRE_NOUT, TIRE_NPAR, lane_output, load_lane, set_lane_inputs,
 )
 
 __all__ = ["pack_mf", "mf_forces", "mf_forces_xy", "mf_forces_lanes", "mf_forces_lanes_xy", "mf_evaluate_into",
@@ -577,24 +577,17 @@ def mf_evaluate_into(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, o
     """Row i of ``out`` = :func:`mf_forces` at the i-th inputs, four points at a time through the lanes."""
     lanes = np.zeros(LANE_SIZE)
     for w in range(LANES):
-        lanes[w:TIRE_NPAR * LANES:LANES] = p
+        load_lane(lanes, w, p)
     n = fz.shape[0]
     for start in range(0, n, LANES):
         count = min(LANES, n - start)
         for w in range(LANES):
             i = start + (w if w < count else 0)  # a short last block repeats its first point
-            lanes[LANE_FZ * LANES + w] = fz[i]
-            lanes[LANE_KAPPA * LANES + w] = kappa[i]
-            lanes[LANE_ALPHA * LANES + w] = alpha[i]
-            lanes[LANE_GAMMA * LANES + w] = gamma[i]
-            lanes[LANE_VX * LANES + w] = vx[i]
-            lanes[LANE_OMEGA * LANES + w] = omega[i]
-            lanes[LANE_PRESSURE * LANES + w] = pressure[i]
-            lanes[LANE_MU * LANES + w] = mu_road[i]
+            set_lane_inputs(lanes, w, fz[i], kappa[i], alpha[i], gamma[i], vx[i], omega[i], pressure[i], mu_road[i])
         mf_forces_lanes(lanes)
         for w in range(count):
             for k in range(TIRE_NOUT):
-                out[start + w, k] = lanes[(LANE_OUT + k) * LANES + w]
+                out[start + w, k] = lane_output(lanes, w, k)
 
 
 def mf_evaluate(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road) -> np.ndarray:
