@@ -308,6 +308,16 @@ def mf_forces_xy(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
     _mf_forces(p, 0, 1, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, 0, 1, False)
 
 
+@jit(inline="always")
+def _forces_lanes(lanes, full):
+    """:func:`_mf_forces` over the four lanes (``full``: with Kxk, Kya, trail and Mzr)."""
+    for w in range(LANES):
+        _mf_forces(lanes, w, LANES, lanes[LANE_FZ * LANES + w], lanes[LANE_KAPPA * LANES + w],
+                   lanes[LANE_ALPHA * LANES + w], lanes[LANE_GAMMA * LANES + w], lanes[LANE_VX * LANES + w],
+                   lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w],
+                   lanes, LANE_OUT * LANES + w, LANES, full)
+
+
 @jit
 def mf_forces_lanes_xy(lanes):
     """:func:`mf_forces_xy` for the four tires of a lane block at once (layout: ``common.LANES``).
@@ -318,21 +328,13 @@ def mf_forces_lanes_xy(lanes):
     its elementary functions are inlined arithmetic, and every value lives in
     the one array, so the lanes are provably independent.
     """
-    for w in range(LANES):
-        _mf_forces(lanes, w, LANES, lanes[LANE_FZ * LANES + w], lanes[LANE_KAPPA * LANES + w],
-                   lanes[LANE_ALPHA * LANES + w], lanes[LANE_GAMMA * LANES + w], lanes[LANE_VX * LANES + w],
-                   lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w],
-                   lanes, LANE_OUT * LANES + w, LANES, False)
+    _forces_lanes(lanes, False)
 
 
 @jit
 def mf_forces_lanes(lanes):
     """:func:`mf_forces` for the four lanes of ``lanes``: the forces vectorized, then the rest lane by lane."""
-    for w in range(LANES):
-        _mf_forces(lanes, w, LANES, lanes[LANE_FZ * LANES + w], lanes[LANE_KAPPA * LANES + w],
-                   lanes[LANE_ALPHA * LANES + w], lanes[LANE_GAMMA * LANES + w], lanes[LANE_VX * LANES + w],
-                   lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w],
-                   lanes, LANE_OUT * LANES + w, LANES, True)
+    _forces_lanes(lanes, True)
     for w in range(LANES):
         _mf_extras(lanes, w, LANES, lanes[LANE_FZ * LANES + w], lanes[LANE_GAMMA * LANES + w],
                    lanes[LANE_VX * LANES + w], lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w],
