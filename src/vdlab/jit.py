@@ -10,8 +10,10 @@ detects and reports, instead of raising inside compiled code).
 Numba's cache checks only the source file of the function it compiles, not
 the kernels it calls in other modules, so an edited tire kernel could leave
 a stale vehicle loop in the cache. The cache therefore lives in a folder
-named after a fingerprint of every vdlab source file: any change to the
-package starts a fresh cache. It is under ``$NUMBA_CACHE_DIR`` when that is
+named after a fingerprint of every source file the kernels can reach (the
+compiled layers and the modules whose constants they read, ``KERNEL_SOURCES``):
+any change there starts a fresh cache, while an edit of the app, the command
+line, the plots or the calculators keeps the compiled loop. It is under ``$NUMBA_CACHE_DIR`` when that is
 set, else under the user's cache folder (``~/.cache/vdlab``).
 
 Setting ``NUMBA_DISABLE_JIT=1`` runs the same functions as plain Python, for
@@ -29,10 +31,21 @@ from vdlab.cache import PACKAGE, source_stamp, user_cache_dir
 
 __all__ = ["jit", "cache_dir"]
 
+# the folders and modules holding kernels, or the constants and layouts the kernels read when they compile
+KERNEL_SOURCES = ("driver", "model", "road", "sim", "params", "jit.py", "cache.py", "tires.py", "units.py",
+                  "limits.py", "errors.py")
+
+
+def _kernel_sources():
+    for name in KERNEL_SOURCES:
+        path = PACKAGE / name
+        yield from (path.rglob("*.py") if path.is_dir() else [path])
+
+
 def cache_dir() -> Path:
     """The folder where compiled kernels of this exact source tree are cached."""
     base = Path(os.environ["NUMBA_CACHE_DIR"]) if os.environ.get("NUMBA_CACHE_DIR") else user_cache_dir()
-    return base / f"numba-{source_stamp(PACKAGE.rglob('*.py'))}"
+    return base / f"numba-{source_stamp(_kernel_sources())}"
 
 
 def _use_cache_dir() -> None:
