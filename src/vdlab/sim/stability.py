@@ -16,6 +16,7 @@ on a bump stop, say) stops as "numerical divergence" when an acceleration passes
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -93,12 +94,15 @@ def modes(model, x, u_in, dt=1e-3, road=None):
 def _growth(method: str, z: np.ndarray) -> np.ndarray:
     """|amplification| of ``method`` at the points z = lambda dt (<= 1: stable)."""
     if method == "ab3":
-        worst = np.zeros(z.shape)
-        for k, zk in enumerate(z.ravel()):
-            # zeta^3 - (1 + 23 z / 12) zeta^2 + (16 z / 12) zeta - 5 z / 12 = 0 (AB3 characteristic polynomial)
-            worst.flat[k] = np.max(np.abs(np.roots([1.0, -(1.0 + 23.0 * zk / 12.0), 16.0 * zk / 12.0,
-                                                    -5.0 * zk / 12.0])))
-        return worst
+        # zeta^3 - (1 + 23 z / 12) zeta^2 + (16 z / 12) zeta - 5 z / 12 = 0 (AB3 characteristic polynomial):
+        # its roots are the eigenvalues of the companion matrices, all points at once
+        zf = np.asarray(z, dtype=complex).ravel()
+        companion = np.zeros((zf.size, 3, 3), dtype=complex)
+        companion[:, 0, 0] = 1.0 + 23.0 * zf / 12.0
+        companion[:, 0, 1] = -16.0 * zf / 12.0
+        companion[:, 0, 2] = 5.0 * zf / 12.0
+        companion[:, 1, 0] = companion[:, 2, 1] = 1.0
+        return np.abs(np.linalg.eigvals(companion)).max(axis=1).reshape(np.shape(z))
     from vdlab.sim.integrators import TABLEAUS
 
     tab = TABLEAUS[method]
@@ -200,8 +204,11 @@ def range_warnings(result, vehicle) -> list[str]:
     warnings = []
     eng = vehicle.data.engine
     rpm = 30.0 / math.pi
+    def column(name):  # the recorded values of one channel, without building the DataFrame
+        return result.data[:, result._index(name)]
+
     if "engine_speed" in result.names and len(result):
-        w = result.df["engine_speed"]
+        w = column("engine_speed")
         if w.max() > 1.1 * eng.max_speed:
             warnings.append(f"the engine reached {w.max() * rpm:.0f} rpm, beyond its limit of "
                             f"{eng.max_speed * rpm:.0f} rpm (the gear or the throttle input over-revs it)")
@@ -211,7 +218,7 @@ def range_warnings(result, vehicle) -> list[str]:
     if len(result):
         for name in ("ax", "ay"):
             if name in result.names:
-                peak = float(result.df[name].abs().max())
+                peak = float(np.abs(column(name)).max())
                 if peak > 3.0 * 9.81:
                     warnings.append(f"|{name}| reached {peak:.3g} m/s² ({peak / 9.81:.1f} g), beyond what tires "
                                     "give a road vehicle")
@@ -221,12 +228,18 @@ def range_warnings(result, vehicle) -> list[str]:
 TYPICAL_SPANS = 3.0  # a value further than this many typical-range widths outside the range gets a warning
 
 
+@functools.lru_cache(maxsize=1)
+def _declared() -> dict:
+    """Every declared parameter by its path (the declarations do not change while the process runs)."""
+    from vdlab.params.schema import iter_parameters
+
+    return {p.path: p for p in iter_parameters()}
+
+
 def typical_range_warnings(vehicle) -> list[str]:
     """One warning per parameter far outside the typical range its declaration gives (a drag coefficient of
     320, a spring of 3 N/m): valid input, but not a road vehicle, so its results say little."""
-    from vdlab.params.schema import iter_parameters
-
-    declared = {p.path: p for p in iter_parameters()}
+    declared = _declared()
     out = []
     for path, value in vehicle.flat().items():
         parts = path.split(".")
