@@ -38,7 +38,8 @@ from functools import lru_cache
 
 from vdlab import limits
 
-__all__ = ["to_si", "to_si_list", "UnitError", "describe_unit", "display_unit", "from_si"]
+__all__ = ["to_si", "to_si_list", "UnitError", "describe_unit", "display_unit", "from_si", "to_quantity",
+           "magnitude_in"]
 
 
 class UnitError(ValueError):
@@ -141,6 +142,32 @@ def to_si_list(value, unit: str) -> tuple[float, ...]:
 def from_si(value: float, unit: str, target: str) -> float:
     """Convert an SI float in ``unit`` to ``target`` (declared unit names, for display)."""
     return float(registry().Quantity(value, _declared(unit)).to(_declared(target)).magnitude)
+
+
+def to_quantity(text: str):
+    """``text`` (a number and an optional unit expression, the grammar of :func:`to_si`) as a pint Quantity;
+    a bare number is dimensionless."""
+    if not isinstance(text, str):
+        raise UnitError(f"got {_short(text)} ({type(text).__name__}), expected a string such as {_EXAMPLE}")
+    number, rest = _split(text)
+    unit = _expression(rest, text) if rest else registry().dimensionless
+    if not math.isfinite(number):
+        raise UnitError(f"got {_short(text)}, expected a finite number")
+    return registry().Quantity(number, unit)
+
+
+def magnitude_in(quantity, unit: str) -> float:
+    """The magnitude of a pint ``quantity`` in ``unit`` (a declared or display unit name), or a UnitError when
+    the dimensions differ (an angle and a plain number count as different, as everywhere in vdlab)."""
+    import pint
+
+    target = _declared(unit) if unit in ("1", "") else _registry_unit(unit) or _declared(unit)
+    if not isinstance(quantity, pint.Quantity):
+        quantity = registry().Quantity(float(quantity), registry().dimensionless)
+    given = quantity.units
+    if _angle_power(given) != _angle_power(target) or quantity.dimensionality != target.dimensionality:
+        raise UnitError(f"a value in {given:~} ({_kind_of(given)}) cannot be given in {unit}")
+    return float(quantity.to(target).magnitude)
 
 
 # -- the parser -----------------------------------------------------------------------------------

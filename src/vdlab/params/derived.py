@@ -7,6 +7,7 @@ Milliken, *Race Car Vehicle Dynamics*, ch. 16-18).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass
 
@@ -82,11 +83,17 @@ def full_load_curve(engine):
     passes through every point and, between two points, stays within their torques (no overshoot of the
     measured plateau, which a 4th-order least-squares fit of a turbo engine's table exceeds by ~6 %).
     The compiled model evaluates the same cubics (:func:`vdlab.model.powertrain.full_load_torque`).
-    Returns a ``scipy.interpolate.PchipInterpolator`` of the engine speed [rad/s].
+    Returns a ``scipy.interpolate.PchipInterpolator`` of the engine speed [rad/s] (one per table: the
+    calculators ask for it at every point of their searches).
     """
+    return _pchip(tuple(map(float, engine.torque_curve_speed)), tuple(map(float, engine.torque_curve_torque)))
+
+
+@functools.lru_cache(maxsize=64)
+def _pchip(speed: tuple, torque: tuple):
     from scipy.interpolate import PchipInterpolator
 
-    return PchipInterpolator(np.asarray(engine.torque_curve_speed), np.asarray(engine.torque_curve_torque))
+    return PchipInterpolator(np.asarray(speed), np.asarray(torque))
 
 
 def drag_line(engine) -> np.ndarray:
