@@ -325,8 +325,14 @@ def _variations(vary, vehicle, problems) -> tuple[Variation, ...]:
             continue
         if kind == "relative":
             spread = _number(spec, where + ".relative", problems, "1", low=0.0, high=0.9)
-            if spread is not None:
-                out.append(Variation(path, kind, -spread, spread))
+            if spread is None:
+                continue
+            bad = _invalid_at(vehicle, [(path, base * (1 - spread)), (path, base * (1 + spread))],
+                              f"{where}.relative")
+            if bad:
+                problems += bad
+                continue
+            out.append(Variation(path, kind, -spread, spread))
         elif kind in ("factor", "range"):
             if not isinstance(spec, list) or len(spec) != 2:
                 problems.append(Problem(f"{where}.{kind}", f"got {spec!r}, expected [low, high]", spec))
@@ -340,16 +346,53 @@ def _variations(vary, vehicle, problems) -> tuple[Variation, ...]:
                 problems.append(Problem(f"{where}.{kind}", f"got {spec!r}, expected low < high"
                                         + (" and low > 0" if kind == "factor" else ""), spec))
                 continue
+            ends = [low, high] if kind == "range" else [low * base, high * base]
+            bad = _invalid_at(vehicle, [(path, x) for x in ends], f"{where}.{kind}")
+            if bad:
+                problems += bad
+                continue
             out.append(Variation(path, kind, low, high))
         elif kind == "choices":
             if not isinstance(spec, list) or not spec or len(spec) > 50:
                 problems.append(Problem(f"{where}.choices", f"got {spec!r}, expected a list of 1 to 50 values", spec))
+                continue
+            bad = _invalid_at(vehicle, {path: c for c in spec}.items(), f"{where}.choices")
+            if bad:
+                problems += bad
                 continue
             out.append(Variation(path, kind, choices=tuple(spec)))
         else:
             problems.append(Problem(where, f"unknown rule {kind!r}{did_you_mean(kind, ('relative', 'factor', 'range', 'choices'))}"
                                     "; valid: relative, factor, range, choices", kind))
     return tuple(out)
+
+
+def coupled_changes(vehicle, values: dict) -> dict:
+    """``values`` with the parameters they set: the CG's two distances add up to the wheelbase, so a drawn one
+    sets the other (unless both are drawn)."""
+    changes = dict(values)
+    general = vehicle.data.general
+    for drawn, other in (("general.cg_to_front_axle", "general.cg_to_rear_axle"),
+                         ("general.cg_to_rear_axle", "general.cg_to_front_axle")):
+        if drawn in values and other not in values:
+            wheelbase = float(values.get("general.wheelbase", general.wheelbase))
+            changes[other] = wheelbase - float(values[drawn])
+    return changes
+
+
+def _invalid_at(vehicle, points, where) -> list[Problem]:
+    """Problems of the vehicle with each (path, value) of ``points`` (a rule's ends, or its choices): a rule
+    must give valid vehicles for every student, so it is checked where it reaches furthest."""
+    if vehicle is None:
+        return []
+    out = []
+    for path, value in points:
+        try:
+            vehicle.with_changes(coupled_changes(vehicle, {path: value}))
+        except InputError as exc:
+            shown = f"{value:g}" if isinstance(value, float) else repr(value)
+            out += [Problem(where, f"at {path} = {shown} the vehicle is not valid: {p}", value) for p in exc.problems]
+    return out
 
 
 def _patterns(table, key, vehicle, problems, patterns=True) -> tuple[str, ...]:

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from vdlab.assignments.spec import SAFE_ID, Assignment
+from vdlab.assignments.spec import SAFE_ID, Assignment, coupled_changes
 from vdlab.errors import InputError, Problem
 
 __all__ = ["Student", "Variant", "read_roster", "parse_roster", "draw", "make_variant", "MAX_STUDENTS"]
@@ -108,14 +108,7 @@ def make_variant(assignment: Assignment, student: Student) -> Variant:
         else:
             value = v.low + (v.high - v.low) * u
         values[v.path] = _round(value, assignment.digits)
-    changes = dict(values)
-    general = base.data.general
-    # the CG's two distances add up to the wheelbase: a drawn one sets the other (unless both are drawn)
-    for drawn, other in (("general.cg_to_front_axle", "general.cg_to_rear_axle"),
-                         ("general.cg_to_rear_axle", "general.cg_to_front_axle")):
-        if drawn in values and other not in values:
-            wheelbase = float(values.get("general.wheelbase", general.wheelbase))
-            changes[other] = wheelbase - float(values[drawn])
+    changes = coupled_changes(base, values)
     try:
         vehicle = base.with_changes(changes) if changes else base
     except InputError as exc:
