@@ -89,6 +89,7 @@ nav:
       - Lateral dynamics: theory/lateral.md
       - Vertical dynamics: theory/vertical.md
   - Worked examples: examples/index.md
+  - Teaching with vdlab: assignments.md
   - Exercises:
       - About the exercises: exercises/index.md
       - Tires: exercises/tires.md

@@ -60,6 +60,7 @@ def _generators():
         "metrics": docs_gen.metric_table,
         "models": docs_gen.model_table,
         "sweep_metrics": docs_gen.sweep_metric_table,
+        "theory_quantities": docs_gen.theory_quantity_table,
         "cli": docs_gen.cli_reference,
         "validation": docs_gen.validation_table,
         "examples": _examples_index,

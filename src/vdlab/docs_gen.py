@@ -420,6 +420,14 @@ def metric_table() -> str:
     return _table(("function", "what it computes", "values tagged [R] (overridable)"), rows)
 
 
+def theory_quantity_table() -> str:
+    """Markdown: the theory quantities an assignment's answers may name (:mod:`vdlab.assignments.quantities`)."""
+    from vdlab.assignments.quantities import THEORY
+
+    rows = [(f"`{q.signature()}`", fmt_unit(q.unit), q.unit_of_course, md_escape(q.doc)) for q in THEORY.values()]
+    return _table(("quantity", "unit (SI)", "course unit", "what it is"), rows)
+
+
 # ------------------------------------------------------------------ model ladder and sweeps
 
 def model_table() -> str:

@@ -126,7 +126,10 @@ def check_cmd(file: Path = FileArg,
     if note:
         _out.print(note, highlight=False)
     rows = question_table(a, report.grades)
-    table = Table(*rows[0].keys()) if rows else Table()
+    short = {"question": "question", "kind": "kind", "right": "right", "partial": "part.", "wrong": "wrong",
+             "wrong unit": "unit", "unreadable": "unread.", "missing": "miss.", "collected": "coll.",
+             "mean credit": "credit"}  # the counts of each status (report.html spells them out)
+    table = Table(*[short.get(k, k) for k in rows[0]], box=None, pad_edge=False) if rows else Table()
     for row in rows:
         table.add_row(*[safe(f"{v:.2f}" if isinstance(v, float) else str(v)) for v in row.values()])
     _out.print(table)
