@@ -30,6 +30,14 @@ crosses 70 km/h is interpolated between output samples (1 kHz).
 The course reports 19.9 s analytically and 19.8 s simulated for its test car;
 here the two must agree within 0.1 s (0.5 %), the course's own difference.
 
+**Where this departs from the course's formula.** The course writes the
+equation of motion with the vehicle mass m alone, m dv/dt = −(F<sub>a</sub> + F<sub>r</sub>).
+Here the rotating wheels are part of the inertia (m<sub>eq</sub> = δ m); the
+output prints the integral both ways: with m alone the car seems to slow a
+little sooner (21.29 s against 21.88 s here: the wheels are 2.7 % of m<sub>eq</sub>),
+and only the m<sub>eq</sub> integral agrees with the full model, whose wheels
+really spin.
+
 **Why they are not identical.** The model is richer than the integral in three
 small ways: (1) each wheel spins at v/R<sub>e</sub> with its own *effective
 rolling radius* R<sub>e</sub> = R<sub>0</sub> − F<sub>z</sub>/(3k<sub>z</sub>) at its own load, while the
@@ -77,6 +85,9 @@ r_e = [d.tire.corner(w).unloaded_radius - fz / (3 * d.tire.corner(w).vertical_st
 m_eq_re = m + sum(i / r ** 2 for i, r in zip(spin, r_e))
 t_theory_re = quad(lambda v: m_eq_re / float(performance.driving_resistance(car, v)), v2, v1)[0]
 
+# the course's formula: the vehicle mass alone (no rotating inertia)
+t_theory_m = quad(lambda v: m / float(performance.driving_resistance(car, v)), v2, v1)[0]
+
 # ---- simulation: neutral, clutch open, from 90 km/h
 coast = OpenLoop(clutch=1.0, gear=0, duration=t_theory + 2.0, initial_speed=v1, initial_gear=0,
                  name="coast_down")
@@ -92,6 +103,8 @@ print(f"equivalent mass             m_eq = {m_eq:.1f} kg (mass factor {delta:.4f
 print(f"time 90 -> 70 km/h, theory      {t_theory:.2f} s")
 print(f"  with the inertia at R_e       {t_theory_re:.2f} s (m_eq = {m_eq_re:.1f} kg, "
       f"R_e = {min(r_e):.4f}..{max(r_e):.4f} m instead of r = {performance.wheel_radius(car):.4f} m)")
+print(f"  the course's formula, m alone {t_theory_m:.2f} s ({100 * (t_theory_m / t_theory - 1):+.2f} %: "
+      "no wheel inertia)")
 print(f"time 90 -> 70 km/h, simulation  {t_sim:.2f} s")
 print(f"difference                      {t_sim - t_theory:+.3f} s ({100 * (t_sim - t_theory) / t_theory:+.2f} %)")
 print(f"(course, its test car: 19.9 s theory, 19.8 s simulation)")
@@ -118,3 +131,5 @@ assert abs(t_sim - t_theory) <= 0.1, (t_sim, t_theory)
 assert abs(t_sim - t_theory) / t_theory <= 0.005
 # each wheel's own R_e changes the integral by well under the tolerance (the wheels are ~0.3 % of m_eq)
 assert abs(t_theory_re - t_theory) / t_theory < 0.001
+# the course's m-only formula is short by the wheels' share of the inertia, delta - 1
+assert abs(t_theory_m / t_theory - 1 / delta) < 1e-9

@@ -32,8 +32,11 @@ $$
 200 km/h for 100 s: the speed settles on the model's top speed (the run is
 three times longer than the approach's time constant m δ / (dR/dv − dF<sub>t</sub>/dv) ≈ 30 s).
 (2) Full throttle in 3rd gear from 70 km/h: the acceleration as the car passes
-80 km/h. Gradeability on a hill road needs the road map in the run loop, which
-this version does not drive yet; the diagram's value is printed.
+80 km/h. The diagram's gradeability is printed; the standard test
+`gradeability` (`vdlab run gradeability`) simulates starts on rising grades of
+the road map, and the theory's performance page explains, term by term, why
+the front-driven car holds less than the diagram's adhesion limit (its front
+wheels spin at the launch as the load moves back).
 
 **Same quantities.** The diagram and the model use the same full-load curve (the
 table's monotone cubic interpolant) and the same radius, the driven tires'

@@ -34,8 +34,10 @@ values (`vehicle.derived`: sprung mass and CG, roll-centre heights, spring and
 bar roll stiffness). Stiffer springs raise K<sub>φ</sub> and so lower the roll
 gradient, less than proportionally because the bar and the tires do not change.
 
-**Simulation.** The closed-loop path-and-speed driver is not part of this
-version, so each case is an open-loop *quasi-steady* turn: at 60 km/h in 4th
+**Simulation.** Each case is an open-loop *quasi-steady* turn (the
+closed-loop driver of the `constant_radius` test would hold a circle instead;
+the open loop gives every case the same steering input, so that the springs are
+the only difference): at 60 km/h in 4th
 gear the steering wheel turns slowly (5°/s, from 0 to 80°), so that the car
 runs through a sequence of near-steady circles of decreasing radius. The speed
 is held constant by trimming the accelerator as a function of time, run by
