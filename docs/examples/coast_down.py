@@ -133,3 +133,5 @@ assert abs(t_sim - t_theory) / t_theory <= 0.005
 assert abs(t_theory_re - t_theory) / t_theory < 0.001
 # the course's m-only formula is short by the wheels' share of the inertia, delta - 1
 assert abs(t_theory_m / t_theory - 1 / delta) < 1e-9
+# the numbers the text above quotes
+assert round(t_theory_m, 2) == 21.29 and round(t_theory, 2) == 21.88, (t_theory_m, t_theory)
