@@ -244,8 +244,119 @@ def _hand_vertical_1():
     return math.sqrt(w2) / (2 * math.pi)
 
 
+def _dugoff_fy(fz, ca=60e3, mu=0.9, alpha=math.radians(4.0)):
+    s = ca * math.tan(alpha)
+    lam = mu * fz / (2 * s)
+    return -s * ((2 - lam) * lam if lam < 1 else 1.0)
+
+
+def _hand_tires_3():
+    return _dugoff_fy(5000.0) / _dugoff_fy(4000.0)
+
+
+# the compact hatchback's data, as its file gives them
+M, F0, FV, RHO, CX, AF, L1, L2, WB = 1380.0, 0.010, 6.5e-6, 1.225, 0.275, 2.2, 1.028, 1.608, 2.636
+R0, KZ = 0.316, 220e3
+FZ_FRONT, FZ_REAR = M * G * L2 / WB / 2, M * G * L1 / WB / 2
+RE_FRONT, RE_REAR = R0 - FZ_FRONT / (3 * KZ), R0 - FZ_REAR / (3 * KZ)  # effective rolling radius at the load
+SPIN = 2 * 0.95 + 2 * 0.85 + 0.05  # wheels and half-shafts [kg m^2]
+M_EQ_OPEN = M + SPIN / RE_FRONT ** 2  # clutch open (the calculators reduce the spin at the driven radius)
+
+
+def _road_load(v, cx=CX, af=AF):
+    return M * G * (F0 + FV * v * v) + 0.5 * RHO * cx * af * v * v
+
+
+def _hand_aero_2():
+    from scipy.integrate import quad
+
+    return quad(lambda v: M_EQ_OPEN / _road_load(v), 80 / 3.6, 120 / 3.6)[0]
+
+
+def _hand_aero_3():
+    v = 130 / 3.6
+    return (_road_load(v, cx=0.25) / _road_load(v) - 1) * 100
+
+
+TORQUE_SPEED = [1000, 1500, 2000, 3000, 3500, 4000, 5000, 6000, 6500]  # rpm
+TORQUE = [165.0, 250.0, 250.0, 250.0, 250.0, 240.0, 210.0, 175.0, 150.0]
+GEARS, FINAL, ETA = [3.62, 2.12, 1.36, 1.03, 0.84, 0.69], 3.94, [0.92, 0.93, 0.94, 0.95, 0.95, 0.95]
+
+
+def _tractive(k, v):
+    from scipy.interpolate import PchipInterpolator  # the monotone cubic through the table (Fritsch-Carlson)
+
+    i = GEARS[k - 1] * FINAL
+    torque = PchipInterpolator([w * math.pi / 30 for w in TORQUE_SPEED], TORQUE)
+    return float(torque(v * i / RE_FRONT)) * i * ETA[k - 1] / RE_FRONT
+
+
+def _hand_performance_2():
+    v, i = 80 / 3.6, GEARS[2] * FINAL
+    delta = 1 + (SPIN + (0.18 + 0.02) * i * i * ETA[2]) / (M * RE_FRONT ** 2)
+    return (_tractive(3, v) - _road_load(v)) / (delta * M)
+
+
+def _hand_performance_3():
+    from scipy.optimize import brentq
+
+    def top(af):
+        best = 0.0
+        for k in range(1, 7):
+            i = GEARS[k - 1] * FINAL
+            lo, hi = 1000 * math.pi / 30 * RE_FRONT / i, 6500 * math.pi / 30 * RE_FRONT / i
+            gap = lambda v: _tractive(k, v) - _road_load(v, af=af)  # noqa: E731
+            if gap(hi) > 0:
+                best = max(best, hi)
+            elif gap(lo) > 0:
+                best = max(best, brentq(gap, lo, hi))
+        return best
+
+    return (top(2.42) / top(2.2) - 1) * 100
+
+
+def _hand_braking_2():
+    v = 80 / 3.6
+    brakes = 0.25 * 4000 / RE_FRONT + 0.25 * 1760 / RE_REAR  # below the valve's knee: a quarter of each torque
+    return -(brakes + _road_load(v)) / M_EQ_OPEN
+
+
+def _hand_braking_3():
+    return 0.055 * 0.8 / WB * 100
+
+
+def _hand_lateral_2():
+    v, steering_ratio, understeer = 80 / 3.6, 14.5, 0.0027974  # U measured by the constant-radius test
+    return v / (steering_ratio * (WB + understeer * v * v))
+
+
+def _hand_lateral_3():
+    return (math.sqrt(0.9 / 0.8) - 1) * 100
+
+
+def _front_body_frequency(k, m=M, mu=40.0, kt=KZ):
+    ms = m * L2 / (2 * WB) - mu
+    a, b, c = ms * mu, ms * (k + kt) + mu * k, k * kt
+    return math.sqrt((b - math.sqrt(b * b - 4 * a * c)) / (2 * a)) / (2 * math.pi)
+
+
+def _hand_vertical_3():
+    return (_front_body_frequency(30e3) / _front_body_frequency(25e3) - 1) * 100
+
+
 HAND = {"tires-1": _hand_tires_1, "aero-1": _hand_aero_1, "performance-1": _hand_performance_1,
-        "braking-1": _hand_braking_1, "lateral-1": _hand_lateral_1, "vertical-1": _hand_vertical_1}
+        "braking-1": _hand_braking_1, "lateral-1": _hand_lateral_1, "vertical-1": _hand_vertical_1,
+        "tires-3": _hand_tires_3, "aero-3": _hand_aero_3, "performance-3": _hand_performance_3,
+        "braking-3": _hand_braking_3, "lateral-3": _hand_lateral_3, "vertical-3": _hand_vertical_3}
+# exercises that need the simulation: the stated answer is the model's; the hand calculation is the theory the
+# text compares it with, within the tolerance the text explains
+SIMULATED = {
+    "tires-2": (lambda: L2 / WB, 0.03),  # aligning moments and the steered wheels: +2.3 %
+    "aero-2": (_hand_aero_2, 0.002),  # each wheel's own radius and its slip: 0.02 %
+    "performance-2": (_hand_performance_2, 0.015),  # drive slip and pitch: -0.7 %
+    "braking-2": (_hand_braking_2, 0.005),  # the front radius under the load transfer: +0.1 %
+    "lateral-2": (_hand_lateral_2, 0.03),  # U grows with a_y; the mean U of the circle: +1.9 %
+}
 UNITS = ("tires", "aerodynamics", "performance", "braking", "lateral", "vertical")
 
 
@@ -262,7 +373,7 @@ def test_every_unit_has_an_exercise_with_a_checked_answer():
         assert blocks, f"no exercise for the {unit} unit"
     ids = [e.id for e in _all_exercises()]
     assert len(ids) == len(set(ids)), "exercise ids must be unique"
-    missing = set(ids) - set(HAND)
+    missing = set(ids) - set(HAND) - set(SIMULATED)
     assert not missing, f"exercises without a hand calculation in this test: {sorted(missing)}"
 
 
@@ -270,6 +381,10 @@ def test_every_unit_has_an_exercise_with_a_checked_answer():
 def test_exercise_answer(exercise):
     computed = exercise.compute()
     assert computed == pytest.approx(exercise.stated, rel=exercise.rel), "the block disagrees with the text"
+    if exercise.id in SIMULATED:
+        theory, tolerance = SIMULATED[exercise.id]
+        assert exercise.stated == pytest.approx(theory(), rel=tolerance), "the simulation departs from the theory"
+        return
     # the stated answer is rounded to about 6 digits: allow that much against the hand calculation
     assert exercise.stated == pytest.approx(HAND[exercise.id](), rel=max(exercise.rel, 1e-5)), \
         "the stated answer disagrees with the hand calculation"
