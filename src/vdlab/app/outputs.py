@@ -2,28 +2,45 @@
 metrics, run overlays and downloads.
 
 The channel picker lists the channel registry (:data:`vdlab.sim.channels.CHANNELS`)
-grouped as it is declared; values are shown in display units. Several runs of
-this tab can be overlaid; CSV and MAT downloads use ``Result.to_csv`` and
-``Result.to_mat``.
+grouped as it is declared; values are shown in display units. Any number of
+channels can be picked: the time plot shows them a page of
+:data:`~vdlab.app.limits.MAX_PLOTTED_CHANNELS` at a time. Several runs of this
+tab can be overlaid, each in one colour on every plot (:func:`run_colors`).
+CSV and MAT downloads are streamed by a Flask route (:mod:`vdlab.app.downloads`,
+``Result.to_csv`` and ``Result.to_mat``), so that a long run's file arrives
+whatever its size.
 """
 
 from __future__ import annotations
 
 import math
-import tempfile
-from pathlib import Path
 
 import numpy as np
 import plotly.graph_objects as go
 from dash import Input, Output, State, dash_table, dcc, html, no_update
+from plotly.colors import qualitative
 from plotly.subplots import make_subplots
 
-from vdlab.app import common, jobs, limits, specs
+from vdlab.app import common, downloads, jobs, limits, specs
 
 TITLE = "Outputs"
 G = 9.81  # standard gravity [m/s²], for the g-g diagram in g
 WHEELS = ("fl", "fr", "rl", "rr")
 DEFAULT_CHANNELS = ("yaw_rate", "ay", "steering_wheel_angle")
+PER_PAGE = limits.MAX_PLOTTED_CHANNELS  # time plots drawn at once; more channels are shown page by page
+ROW_PX = 200  # height of one time plot
+GAP_PX = 36  # space between two time plots (room for the x tick labels)
+RUN_PALETTE = qualitative.Plotly  # one colour per run, the same on every plot
+# starts the download of a URL the server callback put in the store (the browser saves what the route streams)
+DOWNLOAD_JS = """
+function(info) {
+    if (!info || !info.url) { return window.dash_clientside.no_update; }
+    const a = document.createElement('a');
+    a.href = info.url; a.download = ''; a.style.display = 'none';
+    document.body.appendChild(a); a.click(); a.remove();
+    return info.n;
+}
+"""
 
 
 def registry() -> tuple:
@@ -64,7 +81,8 @@ def layout() -> html.Div:
                          style={"minWidth": "320px"}),
             html.Button("Download CSV", id="output-csv"),
             html.Button("Download MAT", id="output-mat"),
-            dcc.Download(id="output-download"),
+            dcc.Store(id="output-download-url"),
+            dcc.Store(id="output-download-started"),
             common.docs_link("channels.md", "channels in the manual"),
         ], className="toolbar"),
         html.Div([
@@ -74,6 +92,9 @@ def layout() -> html.Div:
             html.Label("Channels", htmlFor="output-channels"),
             dcc.Dropdown(id="output-channels", options=channel_options(), multi=True,
                          value=[c for c in DEFAULT_CHANNELS if c in names], style={"minWidth": "420px"}),
+            html.Label("Page", htmlFor="output-page"),
+            dcc.Dropdown(id="output-page", options=[1], value=1, clearable=False, style={"width": "80px"}),
+            html.Span(id="output-page-note", className="muted"),
         ], className="toolbar"),
         html.Div(id="output-message"),
         dcc.Graph(id="output-time-plot", config={"displaylogo": False}),
@@ -95,24 +116,57 @@ def _results(queue, ids, session):
     return out
 
 
+MAX_PICKED_CHANNELS = 4 * 120  # a bound on what a request may name (the registry has about 120 channels)
+
+
 def _channels(names) -> list[str]:
-    """The picked channels that the registry declares, each once, at most MAX_PLOTTED_CHANNELS of them."""
+    """The picked channels that the registry declares, each once, in the order picked."""
     known = {c.name for c in registry()}
-    picked = dict.fromkeys(n for n in (names if isinstance(names, list) else []) if isinstance(n, str) and n in known)
-    return list(picked)[:limits.MAX_PLOTTED_CHANNELS]
+    names = names[:MAX_PICKED_CHANNELS] if isinstance(names, list) else []
+    return list(dict.fromkeys(n for n in names if isinstance(n, str) and n in known))
+
+
+def pages(channels: list[str]) -> int:
+    """How many pages of :data:`PER_PAGE` time plots the picked channels fill (at least one)."""
+    return max(1, math.ceil(len(channels) / PER_PAGE))
+
+
+def page_of(channels: list[str], page) -> tuple[list[str], str]:
+    """The channels of page ``page`` (1-based; an unreadable or past-the-end page reads as the last one) and
+    the line that says which ones they are."""
+    n = pages(channels)
+    page = min(max(int(page), 1), n) if isinstance(page, int) and not isinstance(page, bool) else 1
+    shown = channels[(page - 1) * PER_PAGE:page * PER_PAGE]
+    if n == 1:
+        return shown, ""
+    first = (page - 1) * PER_PAGE + 1
+    return shown, (f"channels {first}–{first + len(shown) - 1} of {len(channels)}, page {page} of {n} "
+                   f"({PER_PAGE} plots a page)")
 
 
 def _label(job) -> str:
     return f"{job.id} {job.label}"
 
 
+def run_colors(runs) -> dict[str, str]:
+    """job id -> the colour of that run on every plot (the order the runs were picked in)."""
+    return {job.id: RUN_PALETTE[i % len(RUN_PALETTE)] for i, (job, _) in enumerate(runs)}
+
+
 def time_figure(runs, channels) -> go.Figure:
+    """One plot per channel (shared time axis), one line per run in the run's colour; any number of rows."""
     channels = [c for c in channels or []]
     if not runs or not channels:
         fig = go.Figure()
         fig.update_layout(height=200, annotations=[dict(text="pick a finished run and channels", showarrow=False)])
         return fig
-    fig = make_subplots(rows=len(channels), cols=1, shared_xaxes=True, vertical_spacing=0.03)
+    rows = len(channels)
+    height = max(260, ROW_PX * rows)
+    # the gap in pixels, as the fraction of the height make_subplots takes (it must stay below 1/(rows - 1))
+    spacing = min(GAP_PX / height, 0.5 / max(rows - 1, 1))
+    fig = make_subplots(rows=rows, cols=1, shared_xaxes=True, vertical_spacing=spacing)
+    colors = run_colors(runs)
+    legend = set()
     for i, name in enumerate(channels, start=1):
         for job, result in runs:
             if name not in result.df.columns:
@@ -120,19 +174,22 @@ def time_figure(runs, channels) -> go.Figure:
             unit = result.units.get(name, "")
             shown, factor = common.display(unit, name)
             fig.add_scatter(x=result.df.index.values, y=result.df[name].values * factor, name=f"{_label(job)}",
-                            legendgroup=job.id, showlegend=i == 1, row=i, col=1)
+                            legendgroup=job.id, showlegend=job.id not in legend, line=dict(color=colors[job.id]),
+                            row=i, col=1)
+            legend.add(job.id)
             fig.update_yaxes(title_text=f"{name} [{shown}]" if shown else name, row=i, col=1, title_font_size=11)
-    fig.update_xaxes(title_text="time [s]", row=len(channels), col=1)
-    fig.update_layout(height=max(260, 200 * len(channels)), margin=dict(l=70, r=10, t=20, b=40))
+    fig.update_xaxes(title_text="time [s]", row=rows, col=1)
+    fig.update_layout(height=height, margin=dict(l=70, r=10, t=20, b=40))
     return fig
 
 
 def _xy(runs, x, y, title, xlabel, ylabel, scale=1.0, equal=False) -> go.Figure:
     fig = go.Figure()
+    colors = run_colors(runs)
     for job, result in runs:
         if x in result.df.columns and y in result.df.columns:
             fig.add_scatter(x=result.df[x].values * scale, y=result.df[y].values * scale, mode="lines",
-                            name=_label(job))
+                            name=_label(job), line=dict(color=colors[job.id]))
     fig.update_layout(title=title, height=380, margin=dict(l=60, r=10, t=40, b=40))
     fig.update_xaxes(title=xlabel)
     fig.update_yaxes(title=ylabel)
@@ -188,6 +245,7 @@ def tire_friction(vehicle):
 def ellipse_figure(runs) -> go.Figure:
     fig = make_subplots(rows=1, cols=4, subplot_titles=[w.upper() for w in WHEELS], horizontal_spacing=0.05)
     theta = np.linspace(0, 2 * math.pi, 181)
+    colors = run_colors(runs)
     for k, wheel in enumerate(WHEELS, start=1):
         for job, result in runs:
             df = result.df
@@ -195,7 +253,7 @@ def ellipse_figure(runs) -> go.Figure:
             if not {fx, fy, fz} <= set(df.columns):
                 continue
             fig.add_scatter(x=df[fy].values / 1e3, y=df[fx].values / 1e3, mode="lines", name=_label(job),
-                            legendgroup=job.id, showlegend=k == 1, row=1, col=k)
+                            legendgroup=job.id, showlegend=k == 1, line=dict(color=colors[job.id]), row=1, col=k)
             mu = tire_friction(result.vehicle) if result.vehicle is not None else None
             if mu:
                 mux, muy = mu[wheel[0]]
@@ -313,23 +371,33 @@ def register(app, queue: jobs.JobQueue, sessions) -> None:
         extra = [o for o in channel_options() if o["value"] in _channels(selected) and o["value"] not in have]
         return extra + options
 
+    @app.callback(Output("output-page", "options"), Output("output-page", "value"),
+                  Input("output-channels", "value"), State("output-page", "value"))
+    def paging(channels, page):
+        n = pages(_channels(channels))
+        page = page if isinstance(page, int) and not isinstance(page, bool) and 1 <= page <= n else 1
+        return list(range(1, n + 1)), page
+
     @app.callback(
         Output("output-time-plot", "figure"),
+        Output("output-page-note", "children"),
         Output("output-trajectory", "figure"),
         Output("output-gg", "figure"),
         Output("output-ellipses", "figure"),
         Output("output-metrics", "children"),
         Input("output-runs", "value"),
         Input("output-channels", "value"),
+        Input("output-page", "value"),
         State("session-id", "data"),
     )
-    def draw(ids, channels, session_id):
+    def draw(ids, channels, page, session_id):
         runs = _results(queue, ids, sessions.require(session_id).id)
-        return (time_figure(runs, _channels(channels)), trajectory_figure(runs), gg_figure(runs),
+        shown, note = page_of(_channels(channels), page)
+        return (time_figure(runs, shown), note, trajectory_figure(runs), gg_figure(runs),
                 ellipse_figure(runs), metrics_table(runs))
 
     @app.callback(
-        Output("output-download", "data"),
+        Output("output-download-url", "data"),
         Output("output-message", "children"),
         Input("output-csv", "n_clicks"),
         Input("output-mat", "n_clicks"),
@@ -337,19 +405,25 @@ def register(app, queue: jobs.JobQueue, sessions) -> None:
         State("session-id", "data"),
         prevent_initial_call=True,
     )
-    def download(_csv, _mat, ids, session_id):
+    def download(n_csv, n_mat, ids, session_id):
         from dash import ctx
 
-        runs = _results(queue, ids, sessions.require(session_id).id)
+        session = sessions.require(session_id)
+        runs = _results(queue, ids, session.id)
+        fmt = "csv" if ctx.triggered_id == "output-csv" else "mat"
         if not runs:
-            return no_update, common.note("pick a finished run first", "warning")
+            return no_update, common.note(f"pick a finished run first: {fmt.upper()} downloads one run", "warning",
+                                          id="output-download-note")
+        why = downloads.format_problem(fmt)
+        if why is not None:
+            return no_update, common.note(why, "error", id="output-download-note")
         job, result = runs[0]
-        suffix = "csv" if ctx.triggered_id == "output-csv" else "mat"
-        with tempfile.TemporaryDirectory(prefix="vdlab-app-") as folder:
-            path = Path(folder) / f"{job.id}.{suffix}"
-            try:
-                getattr(result, f"to_{suffix}")(path)
-            except Exception as exc:  # e.g. scipy missing for MAT
-                return no_update, common.note(f"could not write {suffix.upper()}: {exc}", "error")
-            data = path.read_bytes()
-        return dcc.send_bytes(data, filename=path.name), None
+        rows, columns = result.data.shape
+        more = f" (the first of the {len(runs)} runs picked)" if len(runs) > 1 else ""
+        text = f"downloading {job.id}.{fmt}: {job.label}, {rows} rows of {columns} channels{more}"
+        return {"url": downloads.url(app, job.id, fmt, session.id), "n": (n_csv or 0) + (n_mat or 0)}, \
+            common.note(text, "ok", id="output-download-note")
+
+    app.clientside_callback(DOWNLOAD_JS, Output("output-download-started", "data"),
+                            Input("output-download-url", "data"), prevent_initial_call=True)
+    downloads.register(app, queue, sessions)

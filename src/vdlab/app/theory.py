@@ -2,7 +2,12 @@
 vehicle of this tab, computed by :mod:`vdlab.analysis` (the app only draws and tabulates).
 
 Each part is computed on its own: a calculator that fails or is missing shows
-its message and leaves the other parts intact.
+its message and leaves the other parts intact. The fields read a plain number
+in the unit shown beside them, or a value with a unit (``0.8``, ``150 m``,
+``5 deg``); a value that is not one, or out of its range, is refused at the
+field with the reason, and nothing is computed until it is fixed. Every result
+says what it includes: each grade what limits it, the stopping distance its
+reaction and build-up times and whether the wheels lock or ABS holds the peak.
 """
 
 from __future__ import annotations
@@ -11,14 +16,22 @@ import math
 
 import numpy as np
 import plotly.graph_objects as go
-from dash import Input, Output, State, dcc, html
+from dash import Input, Output, State, dcc, html, no_update
 
-from vdlab.app import common
+from vdlab.app import common, files
 from vdlab.errors import InputError
 
 TITLE = "Theory"
 G = 9.81
 ROAD_CLASSES = tuple("ABCDEFGH")  # ISO 8608 road classes
+STOP_SPEED = 100 / 3.6  # m/s: the stopping distance is given from 100 km/h
+# the fields: id -> (label, SI unit, default text, low, high, whether low itself is allowed)
+FIELDS = {
+    "theory-friction": ("friction μ", "1", "1.0", 0.0, 3.0, False),
+    "theory-radius": ("curve radius", "m", "100", 0.0, 1e5, False),
+    "theory-bank": ("bank angle", "rad", "0", -math.radians(45), math.radians(45), True),
+    "theory-speed": ("ride speed", "m/s", "80", 0.0, 100.0, False),
+}
 
 
 def _table(rows) -> html.Table:
@@ -55,18 +68,48 @@ def performance(vehicle, friction: float):
     rows = [("maximum speed", common.fmt(vmax.speed * 3.6, 4), "km/h"), ("in gear", str(vmax.gear), ""),
             ("limited by", vmax.limited_by, "")]
     try:
-        grades = perf.max_gradient(vehicle, friction=friction)
-        first = grades[0]
-        rows.append(("maximum grade in 1st gear", common.fmt(100 * first.grade, 4), "%"))
-        rows.append(("  limited by", first.limited_by, ""))
-    except Exception:
-        pass
+        rows += grade_rows(perf.max_gradient(vehicle, friction=friction)[0], friction)
+    except Exception as exc:
+        rows.append(("maximum grade", f"not computed: {type(exc).__name__}: {exc}", ""))
     try:
         run = perf.acceleration_run(vehicle, friction=friction)
         rows.append(("0-100 km/h", common.fmt(run.time_to_target, 4), "s"))
-    except Exception:
-        pass
+    except Exception as exc:
+        rows.append(("0-100 km/h", f"not computed: {type(exc).__name__}: {exc}", ""))
     return html.Div([dcc.Graph(figure=fig, id="theory-performance-plot"), _table(rows)])
+
+
+def grade_rows(limit, friction: float) -> list[tuple[str, str, str]]:
+    """The grades of one gear, each labelled with what limits it (:class:`~vdlab.analysis.performance.GradeLimit`):
+    the engine's, the driven axle's adhesion, and the climbable one (the lower) with its limit named."""
+    engine = f"grade the engine holds in gear {limit.gear} (at {common.fmt(limit.speed * 3.6, 4)} km/h)"
+    adhesion = f"grade the driven axle's adhesion holds (μ = {friction:g})"
+    which = "the engine" if limit.limited_by == "engine" else f"adhesion (μ = {friction:g})"
+    return [(engine, common.fmt(100 * limit.engine_grade, 4), "%"),
+            (adhesion, common.fmt(100 * limit.adhesion_grade, 4), "%"),
+            (f"climbable grade in gear {limit.gear}, limited by {which}", common.fmt(100 * limit.grade, 4), "%")]
+
+
+def stopping_rows(vehicle, friction: float) -> list[tuple[str, str, str]]:
+    """The stopping distance from 100 km/h as the calculator splits it (reaction, build-up, full braking), saying
+    what it includes: its reaction and build-up times, and braking at the first axle's lock (no ABS); beside
+    it the same stop at μ g, as an ideal ABS holds the peak friction on both axles."""
+    import inspect
+
+    from vdlab.analysis import braking as br
+
+    defaults = inspect.signature(br.stopping_distance_on).parameters  # the calculator's own times
+    reaction_s, build_s = (float(defaults[k].default) for k in ("reaction_time", "build_up_time"))
+    locked = br.stopping_distance_on(vehicle, STOP_SPEED, friction, reaction_s, build_s)
+    ideal = br.stopping_distance(STOP_SPEED, friction * G, reaction_s, build_s)
+    z = common.fmt(locked.deceleration / G, 3)
+    return [(f"stopping distance from 100 km/h, no ABS: braking at the first axle's lock ({z} g), with "
+             f"{reaction_s:g} s reaction and {build_s:g} s brake build-up", common.fmt(locked.total, 4), "m"),
+            (f"  reaction ({reaction_s:g} s at 100 km/h)", common.fmt(locked.reaction, 4), "m"),
+            (f"  brake build-up ({build_s:g} s)", common.fmt(locked.build_up, 4), "m"),
+            (f"  full braking at {z} g", common.fmt(locked.full_braking, 4), "m"),
+            (f"stopping distance from 100 km/h, ideal ABS ({friction:g} g), same reaction and build-up",
+             common.fmt(ideal.total, 4), "m")]
 
 
 def braking(vehicle, friction: float):
@@ -97,10 +140,9 @@ def braking(vehicle, friction: float):
             ("braking efficiency", common.fmt(order.efficiency, 4), ""),
             ("critical deceleration(s)", ", ".join(common.fmt(c, 4) for c in crit) or "none", "g")]
     try:
-        stop = br.stopping_distance_on(vehicle, 100 / 3.6, friction)
-        rows.append(("stopping distance from 100 km/h", common.fmt(stop.total, 4), "m"))
-    except Exception:
-        pass
+        rows += stopping_rows(vehicle, friction)
+    except Exception as exc:
+        rows.append(("stopping distance", f"not computed: {type(exc).__name__}: {exc}", ""))
     return html.Div([dcc.Graph(figure=fig, id="theory-braking-plot"), _table(rows)])
 
 
@@ -143,15 +185,26 @@ def ride(vehicle, speed_kmh: float, road_class: str):
     return _table(rows)
 
 
-def _number(text, default: float) -> float:
-    """A field's number; the default for a blank, long or unreadable one (the theory fields take plain numbers)."""
-    if isinstance(text, bool) or not isinstance(text, (int, float, str)) or len(str(text)) > 32:
-        return default
+def field_value(key: str, text) -> tuple[float | None, str | None]:
+    """(SI value, None) of a theory field, or (None, why not): a plain number is in the unit shown beside the
+    field, a value with a unit is converted (:func:`vdlab.app.specs.to_change`, :func:`vdlab.units.to_si`)."""
+    from vdlab.units import UnitError, to_si
+
+    label, unit, _, low, high, low_ok = FIELDS[key]
+    shown, factor = common.display(unit, key)
+    if text is None or (isinstance(text, str) and not text.strip()):
+        return None, f"{label}: a value is required (e.g. {FIELDS[key][2]} {shown})".replace(" )", ")")
     try:
-        value = float(text)
-        return value if math.isfinite(value) else default
-    except (TypeError, ValueError, OverflowError):
-        return default
+        value = to_si(common.to_change(text, unit, key), unit)
+    except (InputError, UnitError) as exc:
+        message = exc.problems[0].message if isinstance(exc, InputError) and exc.problems else str(exc)
+        return None, f"{label}: {message}"
+    if not (low <= value <= high) or (value == low and not low_ok):
+        bound = "at least" if low_ok else "more than"
+        return None, (f"{label}: got {common.fmt(value * factor)} {shown}".rstrip() +
+                      f", expected {bound} {common.fmt(low * factor)} and at most {common.fmt(high * factor)} "
+                      f"{shown}".rstrip())
+    return value, None
 
 
 def layout() -> html.Div:
@@ -159,13 +212,14 @@ def layout() -> html.Div:
         return html.Span([html.Label(label, htmlFor=key), dcc.Input(id=key, type="text", value=value,
                                                                     debounce=True, size="6"), f" {unit} "])
 
+    fields = [field(key, label, default, common.display(unit, key)[0]) for key, (label, unit, default, *_)
+              in FIELDS.items()]
     return html.Div([
-        html.Div([field("theory-friction", "friction μ", "1.0", ""), field("theory-radius", "curve radius", "100",
-                                                                          "m"),
-                  field("theory-bank", "bank angle", "0", "deg"), field("theory-speed", "ride speed", "80", "km/h"),
+        html.Div([*fields,
                   html.Label("road class", htmlFor="theory-road"),
                   dcc.Dropdown(id="theory-road", options=list(ROAD_CLASSES), value="C", clearable=False,
                                style={"width": "80px"})], className="toolbar"),
+        html.Div(id="theory-errors", className="general-errors"),
         html.Div(id="theory-vehicle", className="status"),
         html.Div([html.Div([html.H4("Longitudinal performance"), html.Div(id="theory-performance")],
                            className="half"),
@@ -182,6 +236,7 @@ def register(app, sessions) -> None:
         Output("theory-braking", "children"),
         Output("theory-lateral", "children"),
         Output("theory-ride", "children"),
+        Output("theory-errors", "children"),
         Input("vehicle-store", "data"),
         Input("theory-friction", "value"),
         Input("theory-radius", "value"),
@@ -191,10 +246,18 @@ def register(app, sessions) -> None:
         State("session-id", "data"),
     )
     def compute(_store, friction, radius, bank, speed, road, session_id):
-        vehicle = sessions.require(session_id).vehicle
-        mu = _number(friction, 1.0)
+        session = sessions.require(session_id)
+        vehicle = session.vehicle
+        read = {key: field_value(key, text) for key, text in zip(FIELDS, (friction, radius, bank, speed))}
+        problems = [why for _, why in read.values() if why]
+        if problems:  # nothing is computed from a value that is not one: the parts keep what they showed
+            return (no_update, no_update, no_update, no_update, no_update,
+                    html.Div([html.B("not computed: fix the field(s)"), common.error_list(problems)],
+                             className="error-box", id="theory-error-box"))
+        mu, r, b, v = (read[k][0] for k in FIELDS)
         road = road if isinstance(road, str) and road in ROAD_CLASSES else "C"
-        return ([html.B(vehicle.name), f" — μ = {mu:g}"],
+        return ([html.B(vehicle.name), html.Span(f" ({files.scrub(vehicle.source)})", className="muted"),
+                 f" — μ = {mu:g}"],
                 _guard(performance, vehicle, mu), _guard(braking, vehicle, mu),
-                _guard(lateral, vehicle, mu, _number(radius, 100.0), _number(bank, 0.0)),
-                _guard(ride, vehicle, _number(speed, 80.0), road))
+                _guard(lateral, vehicle, mu, r, math.degrees(b)),
+                _guard(ride, vehicle, v * 3.6, road), None)

@@ -4,9 +4,19 @@ The form is generated from the parameter declarations: one field per scalar
 parameter (value in its display unit, unit, typical range, help text from the
 description) and one editable table per curve (consecutive curve columns of a
 section form one table: engine speed and torque, damper velocity and force,
-inner and outer steer angle) with a live plot. "Apply" sends the edits to
-``Vehicle.with_changes``; an :class:`~vdlab.InputError` puts each problem's
-message under its field and keeps the last valid vehicle.
+inner and outer steer angle) with a live plot. An edit applies as soon as it is entered (Enter, or leaving
+the field; a table cell when it is left): the Run, Theory and Sensitivity
+screens always use what the form shows. "Apply changes" applies every field at
+once. The edits go to ``Vehicle.with_changes``; an :class:`~vdlab.InputError`
+puts each problem's message under its field and keeps the last valid vehicle,
+which the message says is still the one in use. Picking a library vehicle
+while the tab's vehicle has edits asks first (a confirmation dialog).
+
+An upload is checked in the browser for its size before it is sent (a file
+too large is refused there, with its size); every upload, even of the same
+file again, is read and answers: the vehicle, or why not (a ``.tir`` file is a
+tire file, named at a tire's ``tir_file`` field, not a vehicle; binary or not
+TOML), and a refusal replaces the message of an earlier one.
 
 The tab's vehicle lives in its server session (:mod:`vdlab.app.sessions`):
 the page's ``vehicle-store`` holds a revision number only. A library pick must
@@ -30,6 +40,18 @@ from vdlab.app import common, files, limits
 from vdlab.errors import InputError, Problem
 
 TITLE = "Vehicle data"
+TIRE_SUFFIXES = (".tir",)
+# in the browser: the upload's size before it is sent; a file too large is refused there and never sent
+UPLOAD_CHECK_JS = """
+function(contents, filename, limit) {
+    if (!contents) { return [window.dash_clientside.no_update, window.dash_clientside.no_update]; }
+    const comma = contents.indexOf(',');
+    const b64 = comma < 0 ? contents.length : contents.length - comma - 1;
+    const bytes = Math.floor(b64 * 3 / 4) - (contents.endsWith('==') ? 2 : contents.endsWith('=') ? 1 : 0);
+    const check = {name: filename || '', bytes: bytes, at: Date.now(), refused: bytes > limit};
+    return [check, bytes > limit ? null : window.dash_clientside.no_update];
+}
+"""
 
 
 # -- what the form is made of (from the declarations) -----------------------------
@@ -253,12 +275,14 @@ def layout(vehicle) -> html.Div:
             html.Label("Library vehicle", htmlFor="vehicle-library"),
             dcc.Dropdown(id="vehicle-library", options=vdlab.list_vehicles(), value=None,
                          placeholder="pick a library vehicle", clearable=False, style={"width": "260px"}),
-            dcc.Upload(id="vehicle-upload", children=html.Button("Upload TOML..."),
-                       max_size=common.MAX_UPLOAD_BYTES * 4, multiple=False, accept=".toml,text/plain"),
+            dcc.Upload(id="vehicle-upload", children=html.Button("Upload TOML..."), multiple=False),
+            dcc.Store(id="vehicle-upload-check"),
             html.Button("Apply changes", id="vehicle-apply", className="primary"),
             html.Button("Download TOML", id="vehicle-download-button"),
             dcc.Download(id="vehicle-download"),
+            dcc.ConfirmDialog(id="vehicle-confirm"),
         ], className="toolbar"),
+        dcc.Store(id="vehicle-upload-limit", data=common.MAX_UPLOAD_BYTES),
         html.Div(id="vehicle-status", className="status", children=_status(vehicle)),
         html.Div(id="vehicle-errors", className="general-errors"),
         html.Div(id="vehicle-form", children=form(vehicle)),
@@ -271,7 +295,13 @@ def layout(vehicle) -> html.Div:
 def _status(vehicle, extra: str = "") -> list:
     """Name, description and origin of the vehicle (the session's label: never a server path)."""
     return [html.B(vehicle.name), f" — {vehicle.data.info.description}",
-            html.Span(f" ({files.scrub(vehicle.source)})", className="muted"), html.Span(extra, className="ok")]
+            html.Span(f" ({files.scrub(vehicle.source)})", className="muted", id="vehicle-source"),
+            html.Span(extra, className="ok")]
+
+
+def is_edited(session) -> bool:
+    """Whether the tab's vehicle differs from the file it was loaded from (its label says ", edited")."""
+    return str(getattr(session.vehicle, "source", "")) != session.origin
 
 
 # -- turning form values into changes -------------------------------------------------
@@ -383,8 +413,14 @@ def vehicle_from_upload(contents: str, filename: str | None):
     except (ValueError, binascii.Error, InputError):
         raise InputError("the upload could not be read", source=name) from None
     if len(raw) > common.MAX_UPLOAD_BYTES:
-        raise InputError(f"the file has {len(raw)} bytes; a vehicle file may have at most "
-                         f"{common.MAX_UPLOAD_BYTES} bytes", source=name)
+        raise InputError(size_refusal(len(raw)), source=name)
+    if PurePosixPath(name).suffix.lower() in TIRE_SUFFIXES:
+        raise InputError(f"{name} is a tire property file, not a vehicle: a vehicle names its tire file at "
+                         f"tire.front.tir_file / tire.rear.tir_file (the library's: "
+                         f"{', '.join(files.library_tires()) or 'none'}); upload a vehicle TOML file here",
+                         source=name)
+    if b"\x00" in raw[:8192]:
+        raise InputError("the file is binary, not text: a vehicle file is TOML text", source=name)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
@@ -399,6 +435,16 @@ def vehicle_from_upload(contents: str, filename: str | None):
     return vdlab.loads_vehicle(text, base_dir=files.library(), source=f"upload: {name}")
 
 
+def size_refusal(size: int) -> str:
+    return (f"the file has {size:,} bytes; a vehicle file may have at most {common.MAX_UPLOAD_BYTES:,} bytes "
+            "(a vehicle TOML file has a few kB)")
+
+
+def _edit_summary(changes: dict) -> str:
+    names = list(changes)
+    return ", ".join(names[:4]) + (f" and {len(names) - 4} more" if len(names) > 4 else "")
+
+
 def show_problems(problems, field_ids, section_ids):
     at_field, at_section, general = common.place_problems(problems)
     fields = [common.error_list(at_field.get(i["path"], [])) if i["path"] in at_field else None for i in field_ids]
@@ -410,54 +456,99 @@ def show_problems(problems, field_ids, section_ids):
 def register(app, sessions) -> None:
     """``sessions`` holds each tab's vehicle; the page's ``vehicle-store`` gets its revision."""
 
+    app.clientside_callback(UPLOAD_CHECK_JS, Output("vehicle-upload-check", "data"),
+                            Output("vehicle-upload", "contents", allow_duplicate=True),
+                            Input("vehicle-upload", "contents"), State("vehicle-upload", "filename"),
+                            State("vehicle-upload-limit", "data"), prevent_initial_call=True)
+
     @app.callback(
         Output("vehicle-store", "data"),
         Output({"type": "param-error", "path": ALL}, "children"),
         Output({"type": "section-error", "section": ALL}, "children"),
         Output("vehicle-errors", "children"),
+        Output("vehicle-confirm", "displayed"),
+        Output("vehicle-confirm", "message"),
+        Output("vehicle-upload", "contents"),
         Input("vehicle-library", "value"),
-        Input("vehicle-upload", "contents"),
+        Input("vehicle-upload-check", "data"),
         Input("vehicle-apply", "n_clicks"),
+        Input("vehicle-confirm", "submit_n_clicks"),
+        Input({"type": "param", "path": ALL}, "value"),
+        Input({"type": "curve-table", "key": ALL}, "data"),
+        State("vehicle-upload", "contents"),
         State("vehicle-upload", "filename"),
-        State({"type": "param", "path": ALL}, "value"),
-        State({"type": "curve-table", "key": ALL}, "data"),
         State("session-id", "data"),
         prevent_initial_call=True,
     )
-    def vehicle_action(library, upload, _apply, filename, values, tables, session_id):
+    def vehicle_action(library, check, _apply, _confirmed, values, tables, upload, filename, session_id):
         field_ids = [o["id"] for o in ctx.outputs_list[1]]
         section_ids = [o["id"] for o in ctx.outputs_list[2]]
         cleared = ([None] * len(field_ids), [None] * len(section_ids))
+        unchanged = (no_update, [no_update] * len(field_ids), [no_update] * len(section_ids), no_update,
+                     no_update, no_update, no_update)
         trigger = ctx.triggered_id
+        if trigger is None:  # new fields on the page (a re-rendered form), not a user's action
+            return unchanged
+        edit = isinstance(trigger, dict) and trigger.get("type") in ("param", "curve-table")
         try:
             session = sessions.require(session_id)
-            if trigger == "vehicle-library":
+            current = session.vehicle
+            value_map = {s["id"]["path"]: v for s, v in zip(ctx.inputs_list[4], values)}
+            table_map = {s["id"]["key"]: rows or [] for s, rows in zip(ctx.inputs_list[5], tables)}
+            if trigger in ("vehicle-library", "vehicle-confirm"):
                 if not library:
-                    return no_update, *cleared, no_update
+                    return unchanged
                 if library not in vdlab.list_vehicles():
                     raise InputError([Problem("vehicle", f"got {limits._shown(library)}, expected a library "
                                               f"vehicle: {', '.join(vdlab.list_vehicles())}")])
+                if trigger == "vehicle-library":
+                    pending, _ = changes_from_form(current, value_map, table_map)
+                    if is_edited(session) or pending:
+                        edits = f"the edits of {current.name}" + (f" ({_edit_summary(pending)} not applied yet)"
+                                                                  if pending else "")
+                        return (no_update, *cleared, None, True,
+                                f"Load the library vehicle {library}? This discards {edits}. Download the "
+                                "TOML first to keep them.", no_update)
                 return session.set_vehicle(vdlab.load_vehicle(library), origin=f"library vehicle {library}"), \
-                    *cleared, None
-            if trigger == "vehicle-upload":
-                if not upload:
-                    return no_update, *cleared, no_update
-                vehicle = vehicle_from_upload(upload, filename)
-                return session.set_vehicle(vehicle, origin=vehicle.source), *cleared, None
-            current = session.vehicle
-            value_map = {s["id"]["path"]: v for s, v in zip(ctx.states_list[1], values)}
-            table_map = {s["id"]["key"]: rows or [] for s, rows in zip(ctx.states_list[2], tables)}
+                    *cleared, None, False, no_update, no_update
+            if trigger == "vehicle-upload-check":
+                if not isinstance(check, dict):
+                    return unchanged
+                name = PurePosixPath(limits.text_value("filename", str(check.get("name") or filename or
+                                                                      "upload"), 200).replace("\\", "/")).name
+                if check.get("refused") or not upload:
+                    size = check.get("bytes")
+                    raise InputError(size_refusal(int(size)) if isinstance(size, int) and not isinstance(size, bool)
+                                     else "the file was not received", source=name)
+                vehicle = vehicle_from_upload(upload, name)
+                return session.set_vehicle(vehicle, origin=vehicle.source), *cleared, None, False, no_update, None
             changes, problems = changes_from_form(current, value_map, table_map)
             if problems:
                 raise InputError(problems, source="form")
             if not changes:
-                return no_update, *cleared, common.note("no changes to apply")
-            return session.set_vehicle(current.with_changes(changes), edited=True), *cleared, None
+                if edit:
+                    return (no_update, *cleared, None, no_update, no_update, no_update)
+                return no_update, *cleared, common.note("no changes to apply: the vehicle in use is what the "
+                                                        "form shows", id="vehicle-applied"), \
+                    no_update, no_update, no_update
+            store = session.set_vehicle(current.with_changes(changes), edited=True)
+            store["form"] = not edit  # an edit applied as typed: the form already shows it
+            return store, *cleared, common.note(f"applied: {_edit_summary(changes)}", "ok", id="vehicle-applied"), \
+                no_update, no_update, no_update
         except InputError as exc:
             fields, secs, general = show_problems(exc.problems, field_ids, section_ids)
             head = f"{len(exc.problems)} problem(s) in {exc.source or 'the input'}; the vehicle was not changed"
+            if exc.source == "form":
+                head += " (the runs and the theory use the last valid vehicle, as applied before)"
+            reset = None if trigger == "vehicle-upload-check" else no_update  # the same file again is read again
             return no_update, fields, secs, html.Div([html.B(files.scrub(head)), common.error_list(general)],
-                                                       className="error-box", id="vehicle-error-box")
+                                                       className="error-box", id="vehicle-error-box"), \
+                False, no_update, reset
+
+    @app.callback(Output("vehicle-library", "value"), Input("vehicle-confirm", "cancel_n_clicks"),
+                  prevent_initial_call=True)
+    def keep_vehicle(_n):
+        return None  # the pick was cancelled: the tab keeps its vehicle and the picker shows no new choice
 
     @app.callback(
         Output("vehicle-form", "children"),
@@ -467,9 +558,10 @@ def register(app, sessions) -> None:
         State("session-id", "data"),
         prevent_initial_call=True,
     )
-    def render(_store, session_id):
+    def render(store, session_id):
         vehicle = sessions.require(session_id).vehicle
-        return form(vehicle), _status(vehicle), derived_table(vehicle)
+        keep = isinstance(store, dict) and store.get("form") is False  # an edit as typed: the fields show it
+        return no_update if keep else form(vehicle), _status(vehicle), derived_table(vehicle)
 
     @app.callback(
         Output({"type": "curve-table", "key": MATCH}, "data"),
