@@ -126,19 +126,23 @@ def queued_id(body) -> str | None:
 
 def vehicle_action(client, sid, trigger, value, fields=(), filename=None):
     """The vehicle screen's callback: a library pick, an upload or Apply with ``fields`` (path, text)."""
-    inputs = [("vehicle-library", "value", value if trigger == "library" else None),
-              ("vehicle-upload", "contents", value if trigger == "upload" else None),
-              ("vehicle-apply", "n_clicks", 1 if trigger == "apply" else None)]
-    changed = {"library": "vehicle-library.value", "upload": "vehicle-upload.contents",
-               "apply": "vehicle-apply.n_clicks"}[trigger]
     fields = list(fields)
+    check = {"name": filename, "bytes": len(value or ""), "refused": False} if trigger == "upload" else None
+    inputs = [("vehicle-library", "value", value if trigger == "library" else None),
+              ("vehicle-upload-check", "data", check),
+              ("vehicle-apply", "n_clicks", 1 if trigger == "apply" else None),
+              ("vehicle-confirm", "submit_n_clicks", None),
+              [({"path": p, "type": "param"}, "value", v) for p, v in fields], []]
+    changed = {"library": "vehicle-library.value", "upload": "vehicle-upload-check.data",
+               "apply": "vehicle-apply.n_clicks"}[trigger]
     shown = dict.fromkeys([p for p, _ in fields] + ["general.mass", "tire.front.model", "tire.front.tir_file"])
     return client.call(
         "..vehicle-store.data", inputs=inputs,
-        state=[("vehicle-upload", "filename", filename),
-               [({"path": p, "type": "param"}, "value", v) for p, v in fields], [], ("session-id", "data", sid)],
+        state=[("vehicle-upload", "contents", value if trigger == "upload" else None),
+               ("vehicle-upload", "filename", filename), ("session-id", "data", sid)],
         outputs=[("vehicle-store", "data"), [({"path": p, "type": "param-error"}, "children") for p in shown],
-                 [], ("vehicle-errors", "children")], changed=[changed])
+                 [], ("vehicle-errors", "children"), ("vehicle-confirm", "displayed"),
+                 ("vehicle-confirm", "message"), ("vehicle-upload", "contents")], changed=[changed])
 
 
 def vehicle_status(client, sid) -> str:

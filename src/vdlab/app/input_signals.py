@@ -6,7 +6,11 @@ per value; an open-loop file gets one field per key of its ``[maneuver]``
 table (:data:`vdlab.maneuvers.open_loop.MANEUVER_KEYS`) and of its signal
 tables (:data:`vdlab.maneuvers.signals.SIGNAL_TYPES`). The custom form offers
 every input channel of :data:`vdlab.maneuvers.INPUT_CHANNELS` with the keys of
-the signal type picked. A preview plots each open-loop input over time.
+the signal type picked, each key in its display unit (:mod:`vdlab.app.signal_units`:
+a plain number is in the unit shown, deg for the steering wheel; a value with
+a unit is converted), and a signal that leaves the declared limits (the
+vehicle's steering-wheel angle limit, the pedals' 0 to 1) is refused at its
+field. A preview plots each open-loop input over time.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ import plotly.graph_objects as go
 from dash import ALL, MATCH, Input, Output, State, ctx, dcc, html, no_update
 from plotly.subplots import make_subplots
 
-from vdlab.app import common, specs
+from vdlab.app import common, signal_units, specs
 from vdlab.errors import InputError
 
 TITLE = "Input signals"
@@ -199,17 +203,24 @@ def value_fields(name: str) -> list:
     return rows
 
 
+def _unit_help(shown: str) -> str:
+    return (f"a plain number is in {shown}; or give a value with a unit" if shown else
+            "a plain number (a fraction: 0.5 or 50 %)")
+
+
 def custom_keys(channel: str, kind: str | None) -> list:
     if kind not in specs.custom_signal_types():
         return []
     out = []
     for key in specs.custom_keys(kind):
+        _, shown, _ = signal_units.key_unit(channel, key.kind)
+        listed = " (numbers separated by commas)" if key.kind in ("times", "values") else ""
         out.append(html.Div([
             html.Label(key.name, className="param-label", title=key.doc),
             dcc.Input(id={"type": "sig-key", "channel": channel, "key": key.name}, type="text", debounce=True,
                       className="param-input", placeholder=("required" if key.required else "optional")),
-            html.Span("?", className="help-icon", title=f"{key.doc} ({key.kind}); a number (SI) or a value with "
-                                                        "a unit, e.g. '20 deg', '1.5 s'"),
+            html.Span(shown, className="param-unit"),
+            html.Span("?", className="help-icon", title=f"{key.doc}{listed}; {_unit_help(shown)}"),
             html.Span(key.doc, className="param-typical"),
             html.Div(id={"type": "man-error", "key": f"{channel}.{key.name}", "form": "custom"},
                      className="param-error"),
@@ -224,11 +235,13 @@ def custom_form() -> html.Div:
     for key, (unit, doc) in MANEUVER_KEYS.items():
         if unit == "text":
             continue
+        shown = signal_units.head_unit(key)[1]
         head.append(html.Div([
             html.Label(key, className="param-label", title=doc),
             dcc.Input(id={"type": "man-head", "key": key}, type="text", debounce=True, className="param-input",
-                      value="10 s" if key == "duration" else ("80 km/h" if key == "initial_speed" else "")),
-            html.Span("?", className="help-icon", title=doc),
+                      value="10" if key == "duration" else ("80" if key == "initial_speed" else "")),
+            html.Span(shown, className="param-unit"),
+            html.Span("?", className="help-icon", title=f"{doc}; {_unit_help(shown)}" if shown else doc),
             html.Span(doc, className="param-typical"),
             html.Div(id={"type": "man-error", "key": key, "form": "custom"}, className="param-error"),
         ], className="param-row"))
@@ -307,14 +320,21 @@ def register(app, sessions) -> None:
                 channels.setdefault(s["id"]["channel"], {})["type"] = kind
             for s, v in zip(ctx.inputs_list[4], keyvals):
                 channels.setdefault(s["id"]["channel"], {})[s["id"]["key"]] = v
-            spec = {"mode": "custom", "head": {s["id"]["key"]: v for s, v in zip(ctx.inputs_list[2], head)},
-                    "channels": channels}
+            head_values = {s["id"]["key"]: v for s, v in zip(ctx.inputs_list[2], head)}
+            head_values, channels, unit_problems = signal_units.with_units(head_values, channels)
+            spec = {"mode": "custom", "head": head_values, "channels": channels}
         else:
             stale = ctx.triggered_id == "maneuver-name"  # the fields of the previous maneuver
             spec = {"mode": "catalogue", "name": name,
                     "values": {} if stale else {s["id"]["key"]: v for s, v in zip(ctx.inputs_list[1], values)}}
         try:
+            if name == CUSTOM and unit_problems:
+                raise InputError(unit_problems, source="custom signals")
             maneuver = build(spec)
+            if name == CUSTOM:
+                beyond = signal_units.limit_problems(maneuver, session.vehicle, spec["channels"])
+                if beyond:
+                    raise InputError(beyond, source="custom signals")
         except InputError as exc:
             by_key: dict[str, list[str]] = {}
             rest = []
