@@ -246,6 +246,7 @@ def ellipse_figure(runs) -> go.Figure:
     fig = make_subplots(rows=1, cols=4, subplot_titles=[w.upper() for w in WHEELS], horizontal_spacing=0.05)
     theta = np.linspace(0, 2 * math.pi, 181)
     colors = run_colors(runs)
+    friction = {job.id: tire_friction(result.vehicle) if result.vehicle is not None else None for job, result in runs}
     for k, wheel in enumerate(WHEELS, start=1):
         for job, result in runs:
             df = result.df
@@ -254,7 +255,7 @@ def ellipse_figure(runs) -> go.Figure:
                 continue
             fig.add_scatter(x=df[fy].values / 1e3, y=df[fx].values / 1e3, mode="lines", name=_label(job),
                             legendgroup=job.id, showlegend=k == 1, line=dict(color=colors[job.id]), row=1, col=k)
-            mu = tire_friction(result.vehicle) if result.vehicle is not None else None
+            mu = friction[job.id]
             if mu:
                 mux, muy = mu[wheel[0]]
                 for load, dash in ((float(np.nanmean(df[fz].values)), "dot"), (float(np.nanmax(df[fz].values)),
