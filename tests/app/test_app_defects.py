@@ -163,7 +163,7 @@ def upload_call(client, sid, raw: bytes | None, filename: str, refused_bytes: in
         state=[("vehicle-upload", "contents", None if raw is None else _data_url(raw)),
                ("vehicle-upload", "filename", filename), ("session-id", "data", sid)],
         outputs=[("vehicle-store", "data"), [], [], ("vehicle-errors", "children"), ("vehicle-confirm", "displayed"),
-                 ("vehicle-confirm", "message"), ("vehicle-upload", "contents")],
+                 ("vehicle-confirm", "message"), ("vehicle-upload", "contents"), ("vehicle-note", "children")],
         changed=["vehicle-upload-check.data"])
 
 
@@ -360,7 +360,7 @@ def vehicle_call(client, sid, trigger: str, library=None, fields=()):
                ("session-id", "data", sid)],
         outputs=[("vehicle-store", "data"), [({"path": p, "type": "param-error"}, "children") for p, _ in fields], [],
                  ("vehicle-errors", "children"), ("vehicle-confirm", "displayed"), ("vehicle-confirm", "message"),
-                 ("vehicle-upload", "contents")],
+                 ("vehicle-upload", "contents"), ("vehicle-note", "children")],
         changed=[changed])
 
 

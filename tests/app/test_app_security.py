@@ -142,7 +142,8 @@ def vehicle_action(client, sid, trigger, value, fields=(), filename=None):
                ("vehicle-upload", "filename", filename), ("session-id", "data", sid)],
         outputs=[("vehicle-store", "data"), [({"path": p, "type": "param-error"}, "children") for p in shown],
                  [], ("vehicle-errors", "children"), ("vehicle-confirm", "displayed"),
-                 ("vehicle-confirm", "message"), ("vehicle-upload", "contents")], changed=[changed])
+                 ("vehicle-confirm", "message"), ("vehicle-upload", "contents"), ("vehicle-note", "children")],
+        changed=[changed])
 
 
 def vehicle_status(client, sid) -> str:

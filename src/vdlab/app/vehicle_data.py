@@ -285,6 +285,7 @@ def layout(vehicle) -> html.Div:
         dcc.Store(id="vehicle-upload-limit", data=common.MAX_UPLOAD_BYTES),
         html.Div(id="vehicle-status", className="status", children=_status(vehicle)),
         html.Div(id="vehicle-errors", className="general-errors"),
+        html.Div(id="vehicle-note"),
         html.Div(id="vehicle-form", children=form(vehicle)),
         html.Details([html.Summary("Derived values"), html.Div(id="vehicle-derived",
                                                               children=derived_table(vehicle))],
@@ -469,6 +470,7 @@ def register(app, sessions) -> None:
         Output("vehicle-confirm", "displayed"),
         Output("vehicle-confirm", "message"),
         Output("vehicle-upload", "contents"),
+        Output("vehicle-note", "children"),
         Input("vehicle-library", "value"),
         Input("vehicle-upload-check", "data"),
         Input("vehicle-apply", "n_clicks"),
@@ -485,7 +487,7 @@ def register(app, sessions) -> None:
         section_ids = [o["id"] for o in ctx.outputs_list[2]]
         cleared = ([None] * len(field_ids), [None] * len(section_ids))
         unchanged = (no_update, [no_update] * len(field_ids), [no_update] * len(section_ids), no_update,
-                     no_update, no_update, no_update)
+                     no_update, no_update, no_update, no_update)
         trigger = ctx.triggered_id
         if trigger is None:  # new fields on the page (a re-rendered form), not a user's action
             return unchanged
@@ -508,9 +510,11 @@ def register(app, sessions) -> None:
                                                                   if pending else "")
                         return (no_update, *cleared, None, True,
                                 f"Load the library vehicle {library}? This discards {edits}. Download the "
-                                "TOML first to keep them.", no_update)
+                                "TOML first to keep them.", no_update,
+                                common.note(f"loading {library} waits for your answer: it discards the edits",
+                                            "warning", id="vehicle-applied"))
                 return session.set_vehicle(vdlab.load_vehicle(library), origin=f"library vehicle {library}"), \
-                    *cleared, None, False, no_update, no_update
+                    *cleared, None, False, no_update, no_update, None
             if trigger == "vehicle-upload-check":
                 if not isinstance(check, dict):
                     return unchanged
@@ -521,20 +525,19 @@ def register(app, sessions) -> None:
                     raise InputError(size_refusal(int(size)) if isinstance(size, int) and not isinstance(size, bool)
                                      else "the file was not received", source=name)
                 vehicle = vehicle_from_upload(upload, name)
-                return session.set_vehicle(vehicle, origin=vehicle.source), *cleared, None, False, no_update, None
+                return session.set_vehicle(vehicle, origin=vehicle.source), *cleared, None, False, no_update, None, \
+                    None
             changes, problems = changes_from_form(current, value_map, table_map)
             if problems:
                 raise InputError(problems, source="form")
             if not changes:
-                if edit:
-                    return (no_update, *cleared, None, no_update, no_update, no_update)
-                return no_update, *cleared, common.note("no changes to apply: the vehicle in use is what the "
-                                                        "form shows", id="vehicle-applied"), \
-                    no_update, no_update, no_update
+                note = None if edit else common.note("no changes to apply: the vehicle in use is what the form "
+                                                     "shows (edits apply as they are entered)", id="vehicle-applied")
+                return no_update, *cleared, None, no_update, no_update, no_update, note
             store = session.set_vehicle(current.with_changes(changes), edited=True)
             store["form"] = not edit  # an edit applied as typed: the form already shows it
-            return store, *cleared, common.note(f"applied: {_edit_summary(changes)}", "ok", id="vehicle-applied"), \
-                no_update, no_update, no_update
+            return store, *cleared, None, no_update, no_update, no_update, \
+                common.note(f"applied: {_edit_summary(changes)}", "ok", id="vehicle-applied")
         except InputError as exc:
             fields, secs, general = show_problems(exc.problems, field_ids, section_ids)
             head = f"{len(exc.problems)} problem(s) in {exc.source or 'the input'}; the vehicle was not changed"
@@ -543,7 +546,7 @@ def register(app, sessions) -> None:
             reset = None if trigger == "vehicle-upload-check" else no_update  # the same file again is read again
             return no_update, fields, secs, html.Div([html.B(files.scrub(head)), common.error_list(general)],
                                                        className="error-box", id="vehicle-error-box"), \
-                False, no_update, reset
+                False, no_update, reset, None
 
     @app.callback(Output("vehicle-library", "value"), Input("vehicle-confirm", "cancel_n_clicks"),
                   prevent_initial_call=True)
