@@ -131,13 +131,14 @@ def test_every_upload_answers(page):
     assert "tire property file" not in page.inner_text("#vehicle-errors")  # the old message is replaced
     good = (ROOT / "src" / "vdlab" / "library" / "vehicles" / "compact_hatchback.toml")
     good = good if good.is_file() else next((ROOT / "src" / "vdlab" / "library").rglob("compact_hatchback.toml"))
-    for _ in range(2):  # the same file twice: read twice (an edit in between shows that it was)
+    for n in range(2):  # the same file twice: read twice (an edit in between shows that it was)
         page.set_input_files(upload, files=[{"name": "mine.toml", "mimeType": "text/plain",
                                              "buffer": good.read_bytes()}])
         page.wait_for_selector("#vehicle-source:text-is('(upload: mine.toml)')")
         assert page.inner_text("#vehicle-errors") == ""
-        set_field(page, pid(path="general.mass", type="param"), "1500")
-        page.wait_for_selector("#vehicle-source:text-is('(upload: mine.toml, edited)')")
+        if n == 0:
+            set_field(page, pid(path="general.mass", type="param"), "1500")
+            page.wait_for_selector("#vehicle-source:text-is('(upload: mine.toml, edited)')")
     shot(page, "defects_upload_again")
 
 
