@@ -14,6 +14,7 @@ whatever its size.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import plotly.graph_objects as go
@@ -406,7 +407,7 @@ def register(app, queue: jobs.JobQueue, sessions) -> None:
         State("session-id", "data"),
         prevent_initial_call=True,
     )
-    def download(n_csv, n_mat, ids, session_id):
+    def download(_csv, _mat, ids, session_id):
         from dash import ctx
 
         session = sessions.require(session_id)
@@ -422,7 +423,7 @@ def register(app, queue: jobs.JobQueue, sessions) -> None:
         rows, columns = result.data.shape
         more = f" (the first of the {len(runs)} runs picked)" if len(runs) > 1 else ""
         text = f"downloading {job.id}.{fmt}: {job.label}, {rows} rows of {columns} channels{more}"
-        return {"url": downloads.url(app, job.id, fmt, session.id), "n": (n_csv or 0) + (n_mat or 0)}, \
+        return {"url": downloads.url(app, job.id, fmt, session.id), "n": time.time()}, \
             common.note(text, "ok", id="output-download-note")
 
     app.clientside_callback(DOWNLOAD_JS, Output("output-download-started", "data"),
