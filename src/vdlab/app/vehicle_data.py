@@ -421,7 +421,7 @@ def vehicle_from_upload(contents: str, filename: str | None):
                          f"{', '.join(files.library_tires()) or 'none'}); upload a vehicle TOML file here",
                          source=name)
     if b"\x00" in raw[:8192]:
-        raise InputError("the file is binary, not text: a vehicle file is TOML text", source=name)
+        raise InputError("the file is binary, not UTF-8 text: a vehicle file is TOML text", source=name)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
