@@ -13,7 +13,6 @@ import json
 import math
 import time
 
-import numpy as np
 import pytest
 
 pytest.importorskip("dash", reason="dash is not installed")
