@@ -209,8 +209,9 @@ def field_value(key: str, text) -> tuple[float | None, str | None]:
 
 def layout() -> html.Div:
     def field(key, label, value, unit):
-        return html.Span([html.Label(label, htmlFor=key), dcc.Input(id=key, type="text", value=value,
-                                                                    debounce=True, size="6"), f" {unit} "])
+        return html.Span([html.Label(label, htmlFor=key), " ", dcc.Input(id=key, type="text", value=value,
+                                                                         debounce=True, size="6"), f" {unit} "],
+                         style={"whiteSpace": "nowrap"})
 
     fields = [field(key, label, default, common.display(unit, key)[0]) for key, (label, unit, default, *_)
               in FIELDS.items()]
@@ -252,7 +253,8 @@ def register(app, sessions) -> None:
         problems = [why for _, why in read.values() if why]
         if problems:  # nothing is computed from a value that is not one: the parts keep what they showed
             return (no_update, no_update, no_update, no_update, no_update,
-                    html.Div([html.B("not computed: fix the field(s)"), common.error_list(problems)],
+                    html.Div([html.B("not computed: fix the field(s); the results below are still those of the "
+                                     "last values that read"), common.error_list(problems)],
                              className="error-box", id="theory-error-box"))
         mu, r, b, v = (read[k][0] for k in FIELDS)
         road = road if isinstance(road, str) and road in ROAD_CLASSES else "C"
