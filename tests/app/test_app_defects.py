@@ -18,7 +18,7 @@ import pytest
 pytest.importorskip("dash", reason="dash is not installed")
 
 import vdlab
-from vdlab.app import jobs, outputs, sensitivity, signal_units, specs, sweep_runs, theory, vehicle_data
+from vdlab.app import downloads, jobs, outputs, sensitivity, signal_units, specs, sweep_runs, theory, vehicle_data
 from vdlab.app.main import create_app
 from vdlab.errors import InputError
 
@@ -139,6 +139,9 @@ def test_a_long_run_downloads_as_a_streamed_csv_of_its_own_tab(app, client):
     assert lines[0].startswith(b"time,") and len(data.splitlines()) == 30001 + 2  # names, units, rows
     print(f"3000-s run: {len(data) / 2**20:.1f} MB of CSV in {elapsed:.2f} s")
     assert flask.get(url.replace(sid, other)).status_code == 404  # another tab's run: not found
+    if downloads.format_problem("mat") is None:
+        mat = flask.get(url.replace(".csv?", ".mat?"))
+        assert mat.status_code == 200 and mat.get_data()[:6] == b"MATLAB"
     assert flask.get(url.split("?")[0]).status_code == 404
     status, body = client.call("..output-download-url.data", inputs=[("output-csv", "n_clicks", 2),
                                                                       ("output-mat", "n_clicks", None)],
