@@ -130,35 +130,37 @@ def _typical(p) -> str:
     return f"typical {lo} to {hi} {unit}".rstrip()
 
 
-def _input(p, value):
+def _input(p, value, locked: bool = False):
+    """The field of parameter ``p``; ``locked``: shown read-only (an assignment keeps it)."""
     kind = _kind(p, value)
     pid = {"type": "param", "path": p.path}
     if kind == "choice":
-        return dcc.Dropdown(id=pid, options=list(p.options), value=value, clearable=False, className="param-input")
+        return dcc.Dropdown(id=pid, options=list(p.options), value=value, clearable=False, className="param-input",
+                            disabled=locked)
     if kind == "flag":
-        return dcc.Checklist(id=pid, options=[{"label": " on", "value": "on"}], value=field_value(p, value),
-                             className="param-input")
+        return dcc.Checklist(id=pid, options=[{"label": " on", "value": "on", "disabled": locked}],
+                             value=field_value(p, value), className="param-input")
     if kind == "texts":
-        return dcc.Textarea(id=pid, value=field_value(p, value), className="param-input", rows=2)
+        return dcc.Textarea(id=pid, value=field_value(p, value), className="param-input", rows=2, readOnly=locked)
     placeholder = "" if p.required else ("not set" if p.default is None else common.shown(p.default, p.unit, p.path)
                                          if kind == "quantity" else str(p.default))
     return dcc.Input(id=pid, type="text", value=field_value(p, value), debounce=True, className="param-input",
-                     placeholder=placeholder)
+                     placeholder=placeholder, readOnly=locked, disabled=locked)
 
 
-def field_row(p, value) -> html.Div:
+def field_row(p, value, locked: bool = False) -> html.Div:
     name = p.path.rsplit(".", 1)[-1]
     unit = common.display(p.unit, p.path)[0]
     symbol = f" ({p.symbol})" if p.symbol else ""
     return html.Div([
         html.Label([name, html.Span(symbol, className="symbol")], htmlFor=p.path, className="param-label",
                    title=p.description),
-        _input(p, value),
+        _input(p, value, locked),
         html.Span(unit, className="param-unit"),
         html.Span("?", className="help-icon", title=f"{p.description}. {_typical(p)}".strip()),
         html.Span(_typical(p), className="param-typical"),
         html.Div(id={"type": "param-error", "path": p.path}, className="param-error"),
-    ], className="param-row", id=f"row-{p.path}")
+    ], className="param-row locked" if locked else "param-row", id=f"row-{p.path}")
 
 
 def _table_rows(decls, flat) -> list[dict]:
@@ -168,7 +170,7 @@ def _table_rows(decls, flat) -> list[dict]:
             for i in range(n)]
 
 
-def curve_block(key, decls, flat) -> html.Div:
+def curve_block(key, decls, flat, locked: bool = False) -> html.Div:
     columns = [{"id": p.path, "name": f"{p.path.rsplit('.', 1)[-1]} [{common.display(p.unit, p.path)[0] or '-'}]",
                 "type": "numeric"} for p in decls]
     tid = {"type": "curve-table", "key": key}
@@ -177,10 +179,11 @@ def curve_block(key, decls, flat) -> html.Div:
                   *[html.Span("?", className="help-icon", title=p.description) for p in decls]]),
         html.Div([
             html.Div([
-                dash_table.DataTable(id=tid, columns=columns, data=_table_rows(decls, flat), editable=True,
-                                     row_deletable=True, style_table={"maxHeight": "260px", "overflowY": "auto"},
+                dash_table.DataTable(id=tid, columns=columns, data=_table_rows(decls, flat), editable=not locked,
+                                     row_deletable=not locked, style_table={"maxHeight": "260px", "overflowY": "auto"},
                                      style_cell={"minWidth": "90px", "fontSize": "13px"}),
-                html.Button("add row", id={"type": "curve-add", "key": key}, className="small-button"),
+                html.Button("add row", id={"type": "curve-add", "key": key}, className="small-button",
+                            disabled=locked),
             ], className="curve-table"),
             dcc.Graph(id={"type": "curve-plot", "key": key}, figure=curve_figure(decls, _table_rows(decls, flat)),
                       config={"displayModeBar": False}, className="curve-plot"),
@@ -206,7 +209,9 @@ def columns_title(p) -> str:
     return f"{p.path.rsplit('.', 1)[-1]} [{unit}]" if unit else p.path.rsplit(".", 1)[-1]
 
 
-def section_block(section: str, decls, flat, tables) -> html.Div:
+def section_block(section: str, decls, flat, tables, locked=None) -> html.Div:
+    """The fields of one section; ``locked(path)`` tells which are read-only (None: none)."""
+    locked = locked or (lambda path: False)
     children = [html.Div(id={"type": "section-error", "section": section}, className="section-error")]
     done_curves = set()
     for p in decls:
@@ -215,15 +220,16 @@ def section_block(section: str, decls, flat, tables) -> html.Div:
                 continue
             for key, tdecls in tables:
                 if p in tdecls:
-                    children.append(curve_block(key, tdecls, flat))
+                    children.append(curve_block(key, tdecls, flat, any(locked(d.path) for d in tdecls)))
                     done_curves.update(d.path for d in tdecls)
             continue
-        children.append(field_row(p, flat.get(p.path)))
+        children.append(field_row(p, flat.get(p.path), locked(p.path)))
     return html.Div(children, className="param-section")
 
 
-def form(vehicle) -> list:
-    """The whole form for ``vehicle``: one collapsible block per group, sub-groups side by side."""
+def form(vehicle, locked=None) -> list:
+    """The whole form for ``vehicle``: one collapsible block per group, sub-groups side by side; ``locked(path)``
+    marks the read-only parameters (an assignment's)."""
     flat = vehicle.flat()
     tables = curve_tables()
     by_section: dict[str, list] = {}
@@ -240,7 +246,7 @@ def form(vehicle) -> list:
             if g not in subs else []
         columns = []
         for s in subs:
-            block = section_block(s, by_section[s], flat, tables)
+            block = section_block(s, by_section[s], flat, tables, locked)
             if s == g:
                 inner.append(block)
             else:
@@ -269,13 +275,24 @@ def derived_table(vehicle) -> html.Table:
                        html.Tbody(rows)], className="derived-table")
 
 
-def layout(vehicle) -> html.Div:
+def layout(vehicle, mode=None) -> html.Div:
+    """The screen; ``mode`` (:class:`vdlab.app.assignment_screen.StudentMode`): an assignment's vehicle, whose
+    locked parameters are read-only, without the library picker and the upload."""
+    locked = None if mode is None else (lambda path: not mode.is_editable(path))
+    hidden = {"display": "none"} if mode is not None else {}
+    note = [] if mode is None else [common.note(
+        f"Assignment {mode.assignment.id}: your own variant of {mode.assignment.vehicle_name}. You may change "
+        f"{', '.join(mode.assignment.editable) or 'nothing'}; the other parameters are read-only.", "info",
+        id="vehicle-assignment-note")]
     return html.Div([
+        *note,
         html.Div([
-            html.Label("Library vehicle", htmlFor="vehicle-library"),
-            dcc.Dropdown(id="vehicle-library", options=vdlab.list_vehicles(), value=None,
-                         placeholder="pick a library vehicle", clearable=False, style={"width": "260px"}),
-            dcc.Upload(id="vehicle-upload", children=html.Button("Upload TOML..."), multiple=False),
+            html.Label("Library vehicle", htmlFor="vehicle-library", style=hidden),
+            dcc.Dropdown(id="vehicle-library", options=[] if mode is not None else vdlab.list_vehicles(), value=None,
+                         placeholder="pick a library vehicle", clearable=False,
+                         style={"width": "260px", **hidden}, disabled=mode is not None),
+            dcc.Upload(id="vehicle-upload", children=html.Button("Upload TOML..."), multiple=False,
+                       style=hidden, disabled=mode is not None),
             dcc.Store(id="vehicle-upload-check"),
             html.Button("Apply changes", id="vehicle-apply", className="primary"),
             html.Button("Download TOML", id="vehicle-download-button"),
@@ -286,7 +303,7 @@ def layout(vehicle) -> html.Div:
         html.Div(id="vehicle-status", className="status", children=_status(vehicle)),
         html.Div(id="vehicle-errors", className="general-errors"),
         html.Div(id="vehicle-note"),
-        html.Div(id="vehicle-form", children=form(vehicle)),
+        html.Div(id="vehicle-form", children=form(vehicle, locked)),
         html.Details([html.Summary("Derived values"), html.Div(id="vehicle-derived",
                                                               children=derived_table(vehicle))],
                      className="param-group"),
@@ -454,8 +471,11 @@ def show_problems(problems, field_ids, section_ids):
     return fields, secs, general
 
 
-def register(app, sessions) -> None:
-    """``sessions`` holds each tab's vehicle; the page's ``vehicle-store`` gets its revision."""
+def register(app, sessions, mode=None) -> None:
+    """``sessions`` holds each tab's vehicle; the page's ``vehicle-store`` gets its revision. ``mode``: the
+    assignment mode, in which the vehicle is the student's variant and only its editable parameters change
+    (the server refuses the others, whatever the page sends)."""
+    locked = None if mode is None else (lambda path: not mode.is_editable(path))
 
     app.clientside_callback(UPLOAD_CHECK_JS, Output("vehicle-upload-check", "data"),
                             Output("vehicle-upload", "contents", allow_duplicate=True),
@@ -497,6 +517,9 @@ def register(app, sessions) -> None:
             current = session.vehicle
             value_map = {s["id"]["path"]: v for s, v in zip(ctx.inputs_list[4], values)}
             table_map = {s["id"]["key"]: rows or [] for s, rows in zip(ctx.inputs_list[5], tables)}
+            if mode is not None and trigger in ("vehicle-library", "vehicle-confirm", "vehicle-upload-check"):
+                raise InputError([Problem("vehicle", f"the assignment {mode.assignment.id} sets the vehicle: "
+                                          "only its editable parameters can change")])
             if trigger in ("vehicle-library", "vehicle-confirm"):
                 if not library:
                     return unchanged
@@ -528,6 +551,8 @@ def register(app, sessions) -> None:
                 return session.set_vehicle(vehicle, origin=vehicle.source), *cleared, None, False, no_update, None, \
                     None
             changes, problems = changes_from_form(current, value_map, table_map)
+            if mode is not None:
+                problems = [*problems, *mode.locked_problems(changes)]
             if problems:
                 raise InputError(problems, source="form")
             if not changes:
@@ -564,7 +589,7 @@ def register(app, sessions) -> None:
     def render(store, session_id):
         vehicle = sessions.require(session_id).vehicle
         keep = isinstance(store, dict) and store.get("form") is False  # an edit as typed: the fields show it
-        return no_update if keep else form(vehicle), _status(vehicle), derived_table(vehicle)
+        return no_update if keep else form(vehicle, locked), _status(vehicle), derived_table(vehicle)
 
     @app.callback(
         Output({"type": "curve-table", "key": MATCH}, "data"),
