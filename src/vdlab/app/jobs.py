@@ -217,6 +217,18 @@ class JobQueue:
             self._pump()
         return job
 
+    def add_result(self, result, label: str, session: str, kind: str = "run", message: str = "") -> Job:
+        """A finished job holding ``result`` (a run loaded from files, not computed here): listed, plotted and
+        trimmed with the session's other finished jobs."""
+        now = time.time()
+        with self._lock:
+            job = Job(id=f"loaded-{next(self._ids.setdefault('loaded', itertools.count(1)))}", label=label,
+                      session=session, kind=kind, status=DONE, progress=1.0, message=message, result=result,
+                      submitted=now, started=now, finished=now)
+            self._jobs[job.id] = job
+            self._trim(session)
+        return job
+
     def _admit(self, session: str) -> None:
         from vdlab.errors import InputError, Problem
 
@@ -502,5 +514,7 @@ class JobQueue:
 
 def _result_bytes(result) -> int:
     """The memory of a kept result: its channel array (a sweep's few numbers count as nothing)."""
+    if isinstance(result, dict):  # a model comparison: one Result per model
+        return sum(_result_bytes(r) for r in result.values())
     data = getattr(result, "data", None)
     return int(getattr(data, "nbytes", 0) or 0)

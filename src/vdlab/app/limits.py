@@ -34,8 +34,14 @@ MAX_VALUE_CHARS = 2_000  # one string of a request (a form field, a list of tabl
 MAX_UPLOAD_CHARS = 4 * MAX_UPLOAD_BYTES // 3 + 1_000  # the upload, base64 (4/3) plus its data-URL header
 MAX_REQUEST_VALUES = 20_000  # strings, numbers and keys of one request (the vehicle form sends ~400)
 MAX_REQUEST_DEPTH = 12  # nesting of lists and dicts (a curve table is 6 deep)
-MAX_REQUEST_BYTES = 8 * MAX_UPLOAD_BYTES  # the body of one request (the upload arrives base64-encoded, in JSON)
-LONG_VALUES = {("vehicle-upload", "contents"): MAX_UPLOAD_CHARS}  # the only values allowed past MAX_VALUE_CHARS
+# saved results (channels.csv, or a run folder zipped): 10 s of the ~120 channels at 100 Hz are about 2.5 MB of CSV
+MAX_RESULTS_UPLOAD_BYTES = 4 * 2**20
+MAX_RESULTS_UPLOAD_CHARS = 4 * MAX_RESULTS_UPLOAD_BYTES // 3 + 1_000
+# the body of one request (an upload arrives base64-encoded, in JSON, with the page's other values)
+MAX_REQUEST_BYTES = max(8 * MAX_UPLOAD_BYTES, MAX_RESULTS_UPLOAD_CHARS + 64 * 1024)
+LONG_VALUES = {("vehicle-upload", "contents"): MAX_UPLOAD_CHARS,  # the only values allowed past MAX_VALUE_CHARS
+               ("tire-upload", "contents"): MAX_UPLOAD_CHARS, ("road-upload", "contents"): MAX_UPLOAD_CHARS,
+               ("results-upload", "contents"): MAX_RESULTS_UPLOAD_CHARS}
 MAX_QUANTITY_CHARS = 64  # "-1.23456789e+03 N*m/rad" is 23 characters
 MAX_TABLE_ROWS = 500  # rows of a curve table, points of a table signal
 MAX_PLOTTED_CHANNELS = 12  # time plots drawn at once

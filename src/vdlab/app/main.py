@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import logging
 import socket
-from pathlib import Path
 from typing import Callable, Iterable
 
 import dash
@@ -28,6 +27,7 @@ from dash import dcc, html
 import vdlab
 from vdlab.app import access, common, execution, help as help_screen, input_signals, jobs, limits, outputs, \
     sensitivity, sessions as tab_sessions, theory, vehicle_data
+from vdlab.app import compare_screen, driver_screen, manual, results_screen, tire_screen
 from vdlab.errors import InputError
 
 log = logging.getLogger(__name__)
@@ -80,9 +80,10 @@ button { cursor: pointer; } button.primary { background: #1a56b0; color: white; 
 """
 
 SCREENS = (
-    ("vehicle", vehicle_data.TITLE), ("signals", input_signals.TITLE), ("execution", execution.TITLE),
-    ("outputs", outputs.TITLE), ("theory", theory.TITLE), ("sensitivity", sensitivity.TITLE),
-    ("help", help_screen.TITLE),
+    ("vehicle", vehicle_data.TITLE), ("signals", input_signals.TITLE), ("driver", driver_screen.TITLE),
+    ("execution", execution.TITLE), ("outputs", outputs.TITLE), ("results", results_screen.TITLE),
+    ("compare", compare_screen.TITLE), ("tires", tire_screen.TITLE), ("theory", theory.TITLE),
+    ("sensitivity", sensitivity.TITLE), ("help", help_screen.TITLE),
 )
 
 
@@ -96,7 +97,8 @@ def _layout(sessions: tab_sessions.Sessions):
     bodies = {
         "vehicle": vehicle_data.layout(session.vehicle), "signals": input_signals.layout(),
         "execution": execution.layout(), "outputs": outputs.layout(), "theory": theory.layout(),
-        "sensitivity": sensitivity.layout(), "help": help_screen.layout(),
+        "sensitivity": sensitivity.layout(), "help": help_screen.layout(), "driver": driver_screen.layout(),
+        "results": results_screen.layout(), "compare": compare_screen.layout(), "tires": tire_screen.layout(),
     }
     return html.Div([
         dcc.Store(id="session-id", data=session.id),
@@ -107,7 +109,8 @@ def _layout(sessions: tab_sessions.Sessions):
         html.H1(["vdlab ", html.Span(f"vehicle dynamics laboratory {vdlab.__version__}", className="muted")]),
         html.Div(id="app-error"),
         dcc.Tabs(id="screens", value="vehicle", children=[
-            dcc.Tab(label=title, value=key, id=f"tab-{key}", children=html.Div(bodies[key], id=f"screen-{key}"))
+            dcc.Tab(label=title, value=key, id=f"tab-{key}", children=html.Div([help_screen.panel(key), bodies[key]],
+                                                                        id=f"screen-{key}"))
             for key, title in SCREENS
         ]),
     ])
@@ -181,23 +184,12 @@ def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = N
     outputs.register(app, queue, sessions)
     theory.register(app, sessions)
     sensitivity.register(app, queue, simulate)
-    _docs_route(app)
+    driver_screen.register(app, sessions)
+    results_screen.register(app, queue, sessions)
+    compare_screen.register(app, queue, simulate, sessions)
+    tire_screen.register(app, sessions)
+    manual.install(app.server)
     return app
-
-
-def _docs_route(app) -> None:
-    """Serve the manual's markdown pages (``/docs/<page>``) as text, or say that a page is still to come."""
-    from flask import abort, send_from_directory
-
-    folder = common.repo_docs_dir()
-
-    @app.server.route("/docs/<path:page>")
-    def docs(page):  # pragma: no cover - exercised through the browser
-        if not page.endswith(".md") or ".." in Path(page).parts:
-            abort(404)
-        if not (folder / page).is_file():
-            return (f"The manual page docs/{page} is not written yet.", 404, {"Content-Type": "text/plain"})
-        return send_from_directory(folder, page, mimetype="text/plain")
 
 
 def start_message(host: str, port: int, token: str | None) -> str:

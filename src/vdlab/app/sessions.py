@@ -41,6 +41,7 @@ class Session:
     maneuver: Any = None
     maneuver_spec: dict | None = None
     revision: int = 0
+    uploads: dict = field(default_factory=dict)  # checked data of the later screens (an uploaded tire, a road)
     seen: float = field(default_factory=time.monotonic)
 
     def set_vehicle(self, vehicle, origin: str | None = None, edited: bool = False) -> dict:

@@ -364,6 +364,10 @@ def build(spec: dict | None):
         raise InputError([Problem("maneuver", f"got {limits._shown(spec)}, expected a maneuver spec")])
     if spec.get("mode") == "custom":
         return build_custom(spec.get("head"), spec.get("channels"))
+    if spec.get("mode") == "closed_loop":  # the Closed loop screen's maneuver
+        from vdlab.app import closed_loop_spec
+
+        return closed_loop_spec.build(spec)
     name = spec.get("name")
     if not isinstance(name, str) or len(name) > limits.MAX_QUANTITY_CHARS:
         raise InputError([Problem("maneuver", f"got {limits._shown(name)}, expected the name of a catalogue "
