@@ -22,6 +22,7 @@ from vdlab.errors import InputError, Problem
 TITLE = "Model comparison"
 DEFAULT_MODELS = ("kinematic", "single_track", "full")
 DEG = 180.0 / math.pi
+COLORS = ("#1a56b0", "#e8590c", "#2b8a3e", "#862e9c")  # one per model, the same in every panel
 
 
 def models() -> tuple[tuple[str, str], ...]:
@@ -59,13 +60,14 @@ def figure(results: dict):
     """Yaw rate, lateral acceleration and sideslip against time, and the trajectory, one line per model."""
     fig = make_subplots(rows=2, cols=2, subplot_titles=("yaw rate [deg/s]", "lateral acceleration [m/s²]",
                                                         "sideslip [deg]", "trajectory"))
-    for name, res in results.items():
+    for k, (name, res) in enumerate(results.items()):
         t = res.time
+        line = dict(color=COLORS[k % len(COLORS)])
         for (row, col, y) in ((1, 1, res["yaw_rate"] * DEG), (1, 2, res["ay"]), (2, 1, res["sideslip"] * DEG)):
             fig.add_scatter(x=t, y=y, name=name, legendgroup=name, showlegend=(row, col) == (1, 1), row=row, col=col,
-                            mode="lines")
+                            mode="lines", line=line)
         fig.add_scatter(x=res["x"], y=res["y"], name=name, legendgroup=name, showlegend=False, row=2, col=2,
-                        mode="lines")
+                        mode="lines", line=line)
     for row, col in ((1, 1), (1, 2), (2, 1)):
         fig.update_xaxes(title_text="time [s]", row=row, col=col)
     fig.update_xaxes(title_text="X [m]", row=2, col=2)

@@ -135,7 +135,7 @@ def plan_figure(road, points, path=None) -> go.Figure:
     gx, gy = np.meshgrid(np.arange(x0, x1 + 1e-9, CLICK_GRID), np.arange(y0, y1 + 1e-9, CLICK_GRID))
     if gx.size <= 20_000:
         fig.add_scatter(x=gx.ravel(), y=gy.ravel(), mode="markers", name="click to add a point",
-                        marker=dict(size=6, color="rgba(26, 86, 176, 0.06)"), hovertemplate="add (%{x}, %{y})"
+                        marker=dict(size=5, color="rgba(26, 86, 176, 0.025)"), hovertemplate="add (%{x}, %{y})"
                         "<extra></extra>", showlegend=False)
     fig.update_layout(title="Plan view (click to add a point)", height=460, margin=dict(l=60, r=10, t=40, b=40),
                       legend=dict(orientation="h", y=-0.15), clickmode="event")
@@ -154,17 +154,27 @@ def profile_figure(road) -> go.Figure:
         fig.update_yaxes(visible=False)
         return fig
     s = road.column("s")
-    fig = make_subplots(rows=3, cols=1, shared_xaxes=True, vertical_spacing=0.05)
+    rows = 4 if road.profile is not None else 3
+    fig = make_subplots(rows=rows, cols=1, shared_xaxes=True, vertical_spacing=0.05)
     fig.add_scatter(x=s, y=100 * road.column("grade"), name="grade [%]", row=1, col=1)
     fig.add_scatter(x=s, y=100 * road.column("bank"), name="bank [%] (+: left edge up)", row=2, col=1)
     fig.add_scatter(x=s, y=road.column("friction_left"), name="friction, left", row=3, col=1, line_shape="hv")
     fig.add_scatter(x=s, y=road.column("friction_right"), name="friction, right", row=3, col=1, line_shape="hv",
                     line=dict(dash="dot"))
-    for row, title in ((1, "grade [%]"), (2, "bank [%]"), (3, "μ")):
+    titles = [(1, "grade [%]"), (2, "bank [%]"), (3, "μ")]
+    if road.profile is not None:  # the surface profile, every 0.25 m at most (the plot's resolution)
+        step = max(1, int(round(0.25 / road.profile.ds)))
+        ps = road.profile.s[::step]
+        fig.add_scatter(x=ps, y=1e3 * road.profile.left[::step], name="surface height, left track [mm]", row=4,
+                        col=1, line=dict(width=1))
+        fig.add_scatter(x=ps, y=1e3 * road.profile.right[::step], name="surface height, right track [mm]", row=4,
+                        col=1, line=dict(width=1, dash="dot"))
+        titles.append((4, "height [mm]"))
+    for row, title in titles:
         fig.update_yaxes(title_text=title, row=row, col=1)
-    fig.update_xaxes(title_text="distance along the road s [m]", row=3, col=1)
-    fig.update_layout(title=f"{road.name or 'road'}: grade, bank and friction", height=420,
-                      margin=dict(l=60, r=10, t=40, b=40))
+    fig.update_xaxes(title_text="distance along the road s [m]", row=rows, col=1)
+    fig.update_layout(title=f"{road.name or 'road'}: grade, bank, friction" + (" and surface" if rows == 4 else ""),
+                      height=140 * rows, margin=dict(l=60, r=10, t=40, b=40))
     return fig
 
 

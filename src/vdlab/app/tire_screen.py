@@ -31,6 +31,7 @@ TITLE = "Tires"
 SOURCES = (("front", "vehicle: front axle tire"), ("rear", "vehicle: rear axle tire"))
 UPLOADED = "upload"
 LOAD_FACTORS = (0.5, 1.0, 1.5)  # loads drawn by default, times the static (or nominal) load
+COLORS = ("#1a56b0", "#e8590c", "#2b8a3e", "#862e9c", "#c92a2a", "#5c940d", "#0b7285", "#495057")  # per load
 ELLIPSE_ALPHAS_DEG = (1.0, 2.0, 4.0, 8.0)  # slip angles of the combined-slip curves (as vdlab tire plot)
 SPEEDS_KMH = (50, 100, 130, 150, 200)  # the aero table's speeds, as ``vdlab theory aero``
 MAX_LOADS = 8
@@ -150,20 +151,21 @@ def curve_figures(tire, loads, gamma: float, label: str) -> tuple[go.Figure, go.
     theta = np.linspace(0.0, 2.0 * math.pi, 181)
     for i, fz in enumerate(loads):
         name = f"Fz = {fz / 1e3:.3g} kN"
-        fx.add_scatter(x=kappa, y=tires.evaluate(tire, fz, kappa, 0.0, gamma).fx / 1e3, name=name, mode="lines")
+        color = COLORS[i % len(COLORS)]
+        fx.add_scatter(x=kappa, y=tires.evaluate(tire, fz, kappa, 0.0, gamma).fx / 1e3, name=name, mode="lines",
+                       line=dict(color=color))
         lateral = tires.evaluate(tire, fz, 0.0, alpha, gamma)
-        fy.add_scatter(x=alpha_deg, y=lateral.fy / 1e3, name=name, mode="lines")
-        mz.add_scatter(x=alpha_deg, y=lateral.mz, name=name, mode="lines")
+        fy.add_scatter(x=alpha_deg, y=lateral.fy / 1e3, name=name, mode="lines", line=dict(color=color))
+        mz.add_scatter(x=alpha_deg, y=lateral.mz, name=name, mode="lines", line=dict(color=color))
         group = f"load{i}"
-        for a in ELLIPSE_ALPHAS_DEG:
+        for a, dash in zip(ELLIPSE_ALPHAS_DEG, ("solid", "dash", "dashdot", "longdash")):
             r = tires.evaluate(tire, fz, kappa, math.radians(a), gamma)
             ellipse.add_scatter(x=r.fx / 1e3, y=r.fy / 1e3, mode="lines", name=f"{name}, α = {a:g}°",
-                                legendgroup=group, line=dict(width=1.2))
+                                legendgroup=group, line=dict(width=1.3, color=color, dash=dash))
         ellipse.add_scatter(x=ch.mu_x[i] * fz * np.cos(theta) / 1e3, y=ch.mu_y[i] * fz * np.sin(theta) / 1e3,
-                            mode="lines", line=dict(dash="dot", color="grey"), legendgroup=group,
+                            mode="lines", line=dict(dash="dot", color=color, width=1), legendgroup=group,
                             name=f"{name}: μx·Fz, μy·Fz ellipse")
     ellipse.update_yaxes(scaleanchor="x", scaleratio=1)
-    fx.update_layout(title=f"{fx.layout.title.text} — {label}")
     return fx, fy, mz, ellipse
 
 
@@ -236,6 +238,7 @@ def layout() -> html.Div:
         ], className="toolbar"),
         html.Div(id="tire-message"),
         html.Div([_field(*f) for f in FIELDS]),
+        html.Div(id="tire-shown", className="status"),
         html.Div([dcc.Graph(id="tire-fx"), dcc.Graph(id="tire-fy"), dcc.Graph(id="tire-mz")],
                  className="two-columns"),
         dcc.Graph(id="tire-ellipse"),
@@ -273,7 +276,7 @@ def register(app, sessions) -> None:
         Output("tire-fx", "figure"), Output("tire-fy", "figure"), Output("tire-mz", "figure"),
         Output("tire-ellipse", "figure"), Output("tire-table", "children"),
         Output("tire-loads-error", "children"), Output("tire-camber-error", "children"),
-        Output("tire-theory", "children"),
+        Output("tire-theory", "children"), Output("tire-shown", "children"),
         Input("tire-source", "value"), Input("tire-loads", "value"), Input("tire-camber", "value"),
         Input("vehicle-store", "data"),
         State("session-id", "data"),
@@ -292,8 +295,9 @@ def register(app, sessions) -> None:
             errors["camber"] = common.error_list([p.message for p in exc.problems])
         theory = no_update if ctx.triggered_id not in (None, "vehicle-store") else theory_panels(session.vehicle)
         if errors["loads"] is not None or errors["camber"] is not None:
-            return (no_update,) * 5 + (errors["loads"], errors["camber"], theory)
+            return (no_update,) * 5 + (errors["loads"], errors["camber"], theory, no_update)
         tire, static, label = tire_of(session, source if isinstance(source, str) else "front")
         loads = loads if loads is not None else np.array(LOAD_FACTORS) * static
         figures = curve_figures(tire, loads, gamma, label)
-        return (*figures, characteristics_table(tire, loads), None, None, theory)
+        shown = ["curves of ", html.B(label), f" at {', '.join(f'{f:.0f}' for f in loads)} N"]
+        return (*figures, characteristics_table(tire, loads), None, None, theory, shown)
