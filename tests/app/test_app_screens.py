@@ -107,6 +107,11 @@ def test_an_uploaded_road_is_read_in_memory_and_its_problems_name_the_line_not_a
         cls.road_of({"name": cls.UPLOADED, "file": "bad.toml", "toml": ROAD.replace('"60 m"', '"60 kg"')})
     text = str(info.value)
     assert "bad.toml" in text and "radius" in text and "/tmp" not in text and "vdlab-road-" not in text
+    stations = "x,y,bank,friction\n" + "".join(f"{x},{0.002 * x * x:g},0.02,{0.9 if x < 60 else 0.3}\n"
+                                                for x in range(0, 101, 5))
+    road = cls.road_of({"name": cls.UPLOADED, "file": "survey.csv", "toml": stations})
+    assert road.length > 100 and road.column("friction_left").min() == pytest.approx(0.3)
+    assert road.column("bank").max() == pytest.approx(0.02)
 
 
 def capture_simulate(vehicle, maneuver, **execution):

@@ -15,7 +15,8 @@ read in the field's display unit, as in every form of the app) and returns a
 field. Roads are library road files (``library/roads/*.toml``) read by
 :func:`vdlab.io.road_files.read_road_toml`, or a road file the user uploaded,
 whose text travels in the spec and is read the same way from a private
-temporary file (a road file names no other file). ISO 8608 roughness is
+temporary file (a road file names no other file), a CSV station table by
+:func:`~vdlab.io.road_files.read_road_csv`. ISO 8608 roughness is
 :func:`vdlab.road.iso8608` over the road's length, from the seed given.
 
 The driver's fields are the fields of :class:`~vdlab.maneuvers.closed_loop.DriverSettings`
@@ -155,15 +156,17 @@ def parse_points(text, path: str = "path.points"):
 
 @lru_cache(maxsize=32)
 def _road_file(text: str, name: str):
-    """A road read by :func:`read_road_toml` from ``text`` (a private temporary file, removed at once)."""
+    """A road read from ``text`` by the reader of its kind (:func:`read_road_csv` for a ``.csv`` name, else
+    :func:`read_road_toml`), through a private temporary file removed at once."""
     from vdlab.io.files import safe_file_name
-    from vdlab.io.road_files import read_road_toml
+    from vdlab.io.road_files import read_road_csv, read_road_toml
 
+    suffix = ".csv" if name.lower().endswith(".csv") else ".toml"
     with tempfile.TemporaryDirectory(prefix="vdlab-road-") as folder:
-        path = Path(folder) / f"{safe_file_name(Path(name).stem, default='road')}.toml"
+        path = Path(folder) / f"{safe_file_name(Path(name).stem, default='road')}{suffix}"
         path.write_text(text, encoding="utf-8")
         try:
-            return read_road_toml(path)
+            return read_road_csv(path) if suffix == ".csv" else read_road_toml(path)
         except InputError as exc:
             raise InputError([Problem(p.path, files.scrub(p.message), p.value) for p in exc.problems],
                              source=f"road file {name}") from None

@@ -1,6 +1,16 @@
-"""Screen 7, help: what each screen does, and every parameter, channel and maneuver, generated from
-their declarations, with links to the manual (``docs/vehicle-data.md#<group>``, ``docs/channels.md``,
-``docs/maneuvers.md``)."""
+"""Help: the Help screen, the help panel of every screen, and the help of every field.
+
+* The Help screen lists what each screen does, and every parameter, channel
+  and maneuver, generated from their declarations, with links to the manual
+  (``docs/vehicle-data.md#<group>``, ``docs/channels.md``, ``docs/maneuvers.md``).
+* :func:`panel` is the collapsible help at the top of each screen
+  (:data:`SCREENS`: one entry per screen); F1, or ? outside a text field,
+  opens and closes it (``assets/screens.js``).
+* :func:`tip` is a field's help: a ? button that Tab reaches, whose
+  ``aria-describedby`` names the help text; the text shows while the button or
+  the field of its row has focus (``assets/screens.css``), and the field is
+  described by it too when focused, so a screen reader reads it.
+"""
 
 from __future__ import annotations
 

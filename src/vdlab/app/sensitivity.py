@@ -16,6 +16,7 @@ import plotly.graph_objects as go
 from dash import ALL, Input, Output, State, dcc, html, no_update
 
 from vdlab.app import common, execution, input_signals, jobs, outputs, specs
+from vdlab.app import help as help_screen
 from vdlab.errors import InputError, Problem
 
 TITLE = "Sensitivity"
@@ -85,9 +86,12 @@ def layout() -> html.Div:
             dcc.Dropdown(id="sens-parameter", options=[{"label": p.path, "value": p.path, "title": p.description}
                                                        for p in params],
                          value="suspension.front.spring_rate", clearable=False, style={"width": "360px"}),
-            html.Label("values", htmlFor="sens-values"),
-            dcc.Input(id="sens-values", type="text", value="20, 25, 30, 35", size="30"),
-            html.Span(id="sens-unit", className="param-unit"),
+            html.Span([html.Label("values", htmlFor="sens-values"),
+                       dcc.Input(id="sens-values", type="text", value="20, 25, 30, 35", size="30"),
+                       html.Span(id="sens-unit", className="param-unit"),
+                       help_screen.tip("Values of the parameter, separated by commas, each a number in the unit "
+                                       "shown or with its own unit; each value is one run.", "sens-values")],
+                      className="field-with-help"),
         ], className="toolbar"),
         html.Div([
             html.Label("maneuver", htmlFor="sens-maneuver"),

@@ -14,6 +14,7 @@ import plotly.graph_objects as go
 from dash import Input, Output, State, dcc, html
 
 from vdlab.app import common
+from vdlab.app import help as help_screen
 from vdlab.errors import InputError
 
 TITLE = "Theory"
@@ -155,14 +156,20 @@ def _number(text, default: float) -> float:
 
 
 def layout() -> html.Div:
-    def field(key, label, value, unit):
+    def field(key, label, value, unit, doc):
         return html.Span([html.Label(label, htmlFor=key), dcc.Input(id=key, type="text", value=value,
-                                                                    debounce=True, size="6"), f" {unit} "])
+                                                                    debounce=True, size="6"), f" {unit} ",
+                          help_screen.tip(doc, key)], className="field-with-help")
 
     return html.Div([
-        html.Div([field("theory-friction", "friction μ", "1.0", ""), field("theory-radius", "curve radius", "100",
-                                                                          "m"),
-                  field("theory-bank", "bank angle", "0", "deg"), field("theory-speed", "ride speed", "80", "km/h"),
+        html.Div([field("theory-friction", "friction μ", "1.0", "", "Tire-road friction coefficient for the "
+                        "braking and lateral limits (1 dry asphalt, 0.5 wet, 0.1 ice)."),
+                  field("theory-radius", "curve radius", "100", "m", "Radius of the curve of the skid and rollover "
+                        "speeds."),
+                  field("theory-bank", "bank angle", "0", "deg", "Superelevation of the curve (positive raises its "
+                        "outer edge)."),
+                  field("theory-speed", "ride speed", "80", "km/h", "Speed over the random road of the ride "
+                        "comfort results."),
                   html.Label("road class", htmlFor="theory-road"),
                   dcc.Dropdown(id="theory-road", options=list(ROAD_CLASSES), value="C", clearable=False,
                                style={"width": "80px"})], className="toolbar"),

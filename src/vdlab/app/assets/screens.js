@@ -12,7 +12,7 @@
   document.addEventListener("focusin", function (event) {
     var el = event.target;
     if (!isField(el) || !el.closest) { return; }
-    var row = el.closest(".param-row");
+    var row = el.closest(".param-row, .field-with-help");
     var wrap = row && row.querySelector(".help-wrap[data-help]");
     if (wrap) {
       var id = wrap.getAttribute("data-help");
