@@ -401,3 +401,13 @@ def test_the_upload_callbacks_keep_the_checked_data_in_the_tab_and_answer_every_
         b"nope"))], [("results-upload", "filename", "notes.txt"), ("session-id", "data", sid)],
         ["results-upload.contents"])
     assert status == 200 and "channels.csv, or a run folder zipped" in json.dumps(body["response"])
+
+
+def test_a_speed_profile_along_the_path_is_built_and_checked_against_the_vehicle(car):
+    m = cls.build_for(spec(speed_profile="0, 40\n100, 70\n250, 30"), car)
+    assert list(np.round(m.speed.speed * 3.6, 6)) == [40.0, 70.0, 30.0] and m.initial_speed == pytest.approx(40 / 3.6)
+    found = problems(cls.build_for, spec(speed_profile="0, 40\n20, 200"), car)
+    assert "engine and the driven wheels' adhesion" in found["speed_profile[1]"]
+    assert "top speed" in problems(cls.build_for, spec(speed="400"), car)["speed[0]"]
+    assert "does not increase" in problems(specs.build, spec(speed_profile="0 40\n0 50"))["speed_profile[2]"]
+    assert "first point at s = 0 m" in problems(specs.build, spec(speed_profile="5 40\n9 50"))["speed_profile"]

@@ -6,7 +6,8 @@ A closed-loop spec is the text of the Closed loop screen's fields::
      "path": {"source": "points" | "road", "points": "x, y per line"},
      "road": {"name": "" | a library road | "upload", "file": upload name, "toml": uploaded text,
               "roughness": "none" | "A".."H", "seed": text, "friction": text},
-     "speed": text, "gear": "auto" | gear number, "duration": text, "max_lateral_deviation": text,
+     "speed": text, "speed_profile": "s, v per line" (blank: the constant speed),
+     "gear": "auto" | gear number, "duration": text, "max_lateral_deviation": text,
      "driver": {field of DriverSettings: text}}
 
 :func:`build` checks every value (the strict unit parser; a plain number is
@@ -115,8 +116,25 @@ def _quantity(path: str, text: str, unit: str, problems: list, positive: bool = 
     return number
 
 
-def parse_points(text, path: str = "path.points"):
-    """(x, y) points [m] from lines of two numbers ('x, y' or 'x y'; a ';' also ends a point)."""
+def parse_speed_profile(text, path: str = "speed_profile"):
+    """A target-speed table along the path, from lines 'distance [m], speed [km/h]' (None for blank)."""
+    from vdlab.driver.speed import speed_profile
+
+    if not (text or "").strip():
+        return None
+    pairs = parse_points(text, path, what="distance s in m, speed v in km/h", min_step=0.0)
+    if pairs[0, 0] != 0.0 or (pairs[:, 1] < 0).any() or (pairs[:, 1] > 400).any():
+        raise InputError([Problem(path, "expected the first point at s = 0 m and speeds from 0 to 400 km/h")],
+                         source="speed profile")
+    if (pairs[1:, 0] <= pairs[:-1, 0]).any():
+        k = int((pairs[1:, 0] <= pairs[:-1, 0]).argmax()) + 2
+        raise InputError([Problem(f"{path}[{k}]", "the distance does not increase")], source="speed profile")
+    return speed_profile(pairs[:, 0], pairs[:, 1] / 3.6, axis="distance")
+
+
+def parse_points(text, path: str = "path.points", what: str = "x, y in m", min_step: float = 0.05):
+    """Pairs of numbers from lines of two numbers ('x, y' or 'x y'; a ';' also ends a line): the path's (x, y)
+    points [m] by default."""
     import numpy as np
 
     raw = limits.text_value(path, text or "", 40 * MAX_POINTS)
@@ -127,12 +145,12 @@ def parse_points(text, path: str = "path.points"):
     for k, row in enumerate(rows, start=1):
         items = [x for x in row.replace(",", " ").split() if x]
         if len(items) != 2:
-            problems.append(Problem(f"{path}[{k}]", f"got {row[:60]!r}, expected two numbers x, y in m", row[:60]))
+            problems.append(Problem(f"{path}[{k}]", f"got {row[:60]!r}, expected two numbers: {what}", row[:60]))
             continue
         try:
             xy = [float(limits.quantity_text(f"{path}[{k}]", x)) for x in items]
         except (ValueError, InputError):
-            problems.append(Problem(f"{path}[{k}]", f"got {row[:60]!r}, expected two plain numbers x, y in m",
+            problems.append(Problem(f"{path}[{k}]", f"got {row[:60]!r}, expected two plain numbers: {what}",
                                     row[:60]))
             continue
         if not all(math.isfinite(v) and abs(v) <= 1e5 for v in xy):
@@ -143,11 +161,11 @@ def parse_points(text, path: str = "path.points"):
     if problems:
         raise InputError(problems, source="closed-loop path")
     if len(points) < 2:
-        raise InputError([Problem(path, f"got {len(points)} point(s), expected at least 2 (x, y) points")],
+        raise InputError([Problem(path, f"got {len(points)} point(s), expected at least 2 ({what})")],
                          source="closed-loop path")
     pts = np.array(points)
     steps = np.hypot(*np.diff(pts, axis=0).T)
-    if np.any(steps < 0.05):
+    if min_step > 0 and np.any(steps < min_step):
         k = int(np.argmax(steps < 0.05)) + 2
         raise InputError([Problem(f"{path}[{k}]", "the point repeats the one before it (closer than 5 cm)")],
                          source="closed-loop path")
@@ -231,6 +249,8 @@ def build(spec: dict):
     kwargs: dict = {}
     speed = _quantity("speed", _text("speed", spec.get("speed")) or DEFAULTS["speed"], "m/s", problems,
                       positive=False)
+    profile = specs._collect(problems, parse_speed_profile, spec.get("speed_profile"))
+    speed = profile if profile is not None else speed
     duration = _quantity("duration", _text("duration", spec.get("duration")) or DEFAULTS["duration"], "s", problems)
     deviation = _text("max_lateral_deviation", spec.get("max_lateral_deviation"))
     if deviation:
@@ -284,6 +304,23 @@ def build(spec: dict):
                           name=f"closed loop ({described}, {where})",
                           description="closed-loop maneuver of the Closed loop screen", **kwargs)
     except InputError as exc:
-        raise InputError(exc.problems, source="closed-loop maneuver") from None
+        moved = [Problem("speed_profile" + p.path[len("speed"):], p.message, p.value)
+                 if profile is not None and p.path.startswith("speed[") else p for p in exc.problems]
+        raise InputError(moved, source="closed-loop maneuver") from None
 
 
+
+
+def build_for(spec: dict, vehicle):
+    """:func:`build`, then the run's own check that ``vehicle`` can follow the target speed on this road
+    (:func:`~vdlab.maneuvers.closed_loop.check_reachable`), its problems at the speed fields."""
+    from vdlab.maneuvers.closed_loop import check_reachable
+
+    maneuver = build(spec)
+    try:
+        check_reachable(vehicle, maneuver.speed_profile(maneuver.duration), maneuver.road)
+    except InputError as exc:
+        field = "speed_profile" if (spec.get("speed_profile") or "").strip() else "speed"
+        raise InputError([Problem(field + p.path[len("speed"):] if p.path.startswith("speed") else p.path,
+                                  p.message, p.value) for p in exc.problems], source="closed-loop maneuver") from None
+    return maneuver

@@ -56,6 +56,13 @@ def driver_section() -> html.Div:
 def run_section() -> html.Div:
     rows = [road_screen.field(k, label, road_screen.text_input(k, default), _unit(unit, k), doc)
             for k, label, unit, default, doc in RUN_FIELDS]
+    rows.insert(1, road_screen.field(
+        "speed_profile", "speed profile (s in m, v in km/h)",
+        dcc.Textarea(id={"type": "cl", "key": "speed_profile"}, value="", rows=3, className="points-input",
+                     placeholder="blank: the target speed above\n0, 50\n150, 80"),
+        doc="A target speed that changes along the path: one 'distance, speed' pair per line, from s = 0 m, "
+            "linear between the pairs (the feed-forward acceleration is the table's own). Each change is checked "
+            "against what the engine, the brakes and the road's friction allow."))
     return html.Div([html.H4("Speed, gear and time"), *rows], className="screen-section")
 
 
@@ -83,6 +90,7 @@ def spec_of(ids: list, values: list, session) -> dict:
         road.update(file=name, toml=text)
     spec = {"mode": cls.MODE, "path": part("path"), "road": road, "driver": part("driver")}
     spec.update({k: form.get(k) for k, *_ in RUN_FIELDS})
+    spec["speed_profile"] = form.get("speed_profile")
     return spec
 
 
@@ -163,7 +171,7 @@ def register(app, sessions) -> None:
         except InputError:
             pass
         try:
-            maneuver = specs.build(spec)
+            maneuver = cls.build_for(spec, session.vehicle)
         except InputError as exc:
             at, rest = _placed(exc.problems, keys)
             figure = road_screen.plan_figure(road, points)
