@@ -132,7 +132,10 @@ def channels_from_csv(text: str):
         if len(cells) != len(names):
             raise _problem(f"channels.csv line {i + 3}", f"{len(cells)} values for {len(names)} channels",
                            len(cells))
-        data[i] = [_number(c.strip(), i + 3, n) for c, n in zip(cells, names)]
+        try:  # the fast path; a bad cell is found and named by the slow one
+            data[i] = np.array([c.strip() or "nan" for c in cells], dtype=float)
+        except ValueError:
+            data[i] = [_number(c.strip(), i + 3, n) for c, n in zip(cells, names)]
     t = data[:, 0]
     if not np.all(np.isfinite(t)):
         k = int(np.argmin(np.isfinite(t)))
@@ -208,7 +211,8 @@ def layout() -> html.Div:
     return html.Div([
         html.P(["Load the channels.csv of an earlier run (written by 'vdlab run' or downloaded on the Outputs "
                 "screen), or a .zip of its run folder (channels.csv with summary.json), at most "
-                f"{limits.MAX_RESULTS_UPLOAD_BYTES // 2**20} MB. It joins this tab's runs on the Outputs screen."]),
+                f"{limits.MAX_RESULTS_UPLOAD_BYTES // 2**20} MB (a channels.csv of about 15 s at 100 Hz; zipped, "
+                "several times longer). It joins this tab's runs on the Outputs screen."]),
         html.Div([
             dcc.Upload(id="results-upload", children=html.Button("Load results (channels.csv or .zip)...",
                                                                  type="button"),

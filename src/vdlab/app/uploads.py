@@ -19,6 +19,10 @@ from vdlab.errors import InputError, Problem
 from vdlab.io.input_files import decode_utf8
 
 
+def _size(n: int) -> str:
+    return f"{n / 2**20:g} MB" if n >= 2**20 else f"{n // 1024} kB"
+
+
 def file_name(filename, default: str) -> str:
     """The last part of the name the browser gave (never a path), at most 120 characters."""
     text = limits.text_value("filename", filename or default, 200).replace("\\", "/")
@@ -39,7 +43,7 @@ def decoded(contents, filename, what: str, suffixes: tuple[str, ...], max_bytes:
         header, data = text.split(",", 1)
         raw = base64.b64decode(data, validate=True)
     except InputError:
-        raise InputError([Problem(field, f"the {what} {name!r} is larger than {max_bytes // 1024} kB, the most "
+        raise InputError([Problem(field, f"the {what} {name!r} is larger than {_size(max_bytes)}, the most "
                                   "this screen reads", name)]) from None
     except (ValueError, binascii.Error):
         raise InputError([Problem(field, f"the upload of {name!r} could not be read (expected a file as the "
