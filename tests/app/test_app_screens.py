@@ -181,6 +181,10 @@ def test_the_tire_and_aero_theory_panels_of_the_cli_are_shown(car):
     for heading in ("Tires at the static loads", "Rolling resistance", "Aerodynamics"):
         assert heading in shown
     assert shown.count('"front"') >= 1 and "drag power" in shown
+    fig = tire_screen.road_load_figure(car)
+    drag, rolling, total = (fig.data[k].y for k in (0, 2, 4))  # force traces (each has its power trace after it)
+    np.testing.assert_allclose(total, drag + rolling)
+    assert drag[0] == 0 and drag[-1] > rolling[-1]  # drag grows with v², rolling resistance nearly constant
 
 
 # -- saved results ---------------------------------------------------------------------------

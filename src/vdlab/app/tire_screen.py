@@ -187,6 +187,31 @@ def _table(head, rows, id_) -> html.Table:
                        html.Tbody([html.Tr([html.Td(c) for c in r]) for r in rows])], className="tire-table", id=id_)
 
 
+def road_load_figure(vehicle) -> go.Figure:
+    """Drag, rolling resistance and their sum against speed, force and power (``vdlab theory aero``'s figure)."""
+    from plotly.subplots import make_subplots
+
+    from vdlab.analysis import aero, resistance
+
+    v = np.linspace(0.0, 250.0 / 3.6, 126)
+    a = aero.aero_forces(vehicle, v)
+    r = resistance.rolling_resistance(vehicle, v)
+    fig = make_subplots(rows=1, cols=2, subplot_titles=("road loads [N]", "power absorbed [kW]"))
+    for k, (name, force, power) in enumerate((("drag ½ρCxAf v²", a.drag, a.drag_power),
+                                               ("rolling (f0 + fv v²) m g", r.force, r.power),
+                                               ("total", a.drag + r.force, a.drag_power + r.power))):
+        line = dict(color=COLORS[k] if k < 2 else "black")
+        fig.add_scatter(x=v * 3.6, y=force, name=name, legendgroup=name, line=line, row=1, col=1)
+        fig.add_scatter(x=v * 3.6, y=power / 1e3, name=name, legendgroup=name, showlegend=False, line=line, row=1,
+                        col=2)
+    if a.has_lift:
+        fig.add_scatter(x=v * 3.6, y=a.lift_front, name="lift front", line=dict(dash="dot"), row=1, col=1)
+        fig.add_scatter(x=v * 3.6, y=a.lift_rear, name="lift rear", line=dict(dash="dot"), row=1, col=1)
+    fig.update_xaxes(title_text="speed [km/h]")
+    fig.update_layout(height=320, margin=dict(l=60, r=10, t=40, b=40))
+    return fig
+
+
 def theory_panels(vehicle) -> list:
     """The tables of ``vdlab theory tires`` and ``vdlab theory aero`` for the vehicle."""
     from vdlab.analysis import aero, resistance, tire_theory
@@ -211,7 +236,8 @@ def theory_panels(vehicle) -> list:
             _table(("speed [km/h]", "drag [N]", "drag power [kW]", "lift front / rear [N]"),
                    [(f"{s * 3.6:.0f}", f"{D:.0f}", f"{P / 1e3:.2f}", f"{lf:.0f} / {lr:.0f}")
                     for s, D, P, lf, lr in zip(a.speed, a.drag, a.drag_power, a.lift_front, a.lift_rear)],
-                   "aero-table")]
+                   "aero-table"),
+            dcc.Graph(id="tire-road-loads", figure=road_load_figure(vehicle), config={"displaylogo": False})]
     return out
 
 
