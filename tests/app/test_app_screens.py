@@ -332,7 +332,7 @@ def test_every_screen_has_a_help_panel_and_every_help_button_describes_an_existi
     ids = {p["id"] for p in props if isinstance(p.get("id"), str)}
     buttons = [p for p in props if "help-button" in str(p.get("className", ""))]
     described = [p["aria-describedby"] for p in buttons]
-    assert len(buttons) > len(vdlab.app.common.parameters()) // 2  # the vehicle form's rows, at least
+    assert len(buttons) >= len(cls.DRIVER_FIELDS) + len(driver_screen.RUN_FIELDS) + len(tire_screen.FIELDS)
     assert all(d in ids for d in described), [d for d in described if d not in ids][:5]
     assert len(set(described)) == len(described)  # one text per button: no id given twice
 

@@ -91,15 +91,25 @@ def test_help_opens_with_f1_and_a_field_shows_its_help_on_focus(page):
     assert "Apply changes" in panel.inner_text()
     field = page.locator(pid(path="general.mass", type="param"))
     field.focus()
-    tip = page.locator("#help-tip-vehicle-general-mass")
+    tip = page.locator("#field-help-tip")
     tip.wait_for(state="visible")
-    assert "mass" in tip.inner_text().lower()
-    assert "help-tip-vehicle-general-mass" in (field.get_attribute("aria-describedby") or "")
-    page.keyboard.press("Tab")  # from the field to its row's help button, which keeps the help shown
-    focused = page.evaluate("document.activeElement.getAttribute('aria-describedby')")
-    assert focused == "help-tip-vehicle-general-mass"
-    assert tip.is_visible()
+    assert "vehicle mass" in tip.inner_text().lower()
+    assert "field-help-tip" in (field.get_attribute("aria-describedby") or "")
     shot(page, "screens_help_on_focus")
+    page.keyboard.press("Tab")  # from the field to its row's "?", a tab stop
+    assert page.evaluate("document.activeElement.classList.contains('help-icon')")
+    tab(page, "driver")
+    own = page.locator(pid(type="cl", key="driver.tau"))
+    own.focus()
+    text = page.locator("#help-tip-cl-driver-tau")
+    text.wait_for(state="visible")
+    assert "response delay" not in text.inner_text() and "τ" in text.inner_text()
+    assert "help-tip-cl-driver-tau" in (own.get_attribute("aria-describedby") or "")
+    page.keyboard.press("Tab")  # the row's help button, described by the same text, keeps it shown
+    assert page.evaluate("document.activeElement.getAttribute('aria-describedby')") == "help-tip-cl-driver-tau"
+    assert text.is_visible()
+    shot(page, "screens_help_on_focus_closed_loop", "#screen-driver")
+    tab(page, "vehicle")
     page.locator("body").click(position={"x": 5, "y": 5})
     page.locator("body").press("F1")
     page.wait_for_selector("#screen-help-vehicle:not([open])")

@@ -20,7 +20,6 @@ from __future__ import annotations
 from dash import ALL, Input, Output, State, ctx, dcc, html, no_update
 
 from vdlab.app import common, jobs, limits, specs, tasks
-from vdlab.app import help as help_screen
 from vdlab.app.sessions import UNKNOWN
 from vdlab.errors import InputError, Problem
 from vdlab.sim.simulate import METHODS
@@ -103,7 +102,7 @@ def layout() -> html.Div:
             dcc.Input(id={"type": "exec", "key": key}, type="text", value=default, debounce=False,
                       className="param-input", placeholder="from the maneuver" if not default else ""),
             html.Span(shown_unit, className="param-unit"),
-            help_screen.tip(doc, f"exec-{key}"),
+            html.Span("?", className="help-icon", title=doc),
             html.Span(doc, className="param-typical"),
             html.Div(id={"type": "exec-error", "key": key}, className="param-error"),
         ], className="param-row"))

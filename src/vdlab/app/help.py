@@ -87,10 +87,10 @@ def tip(text: str, key: str) -> html.Span:
     row's field the same description when it is focused (``assets/screens.js``)."""
     tid = _dom_id(key)
     return html.Span([
-        html.Button("?", type="button", className="help-icon help-button", **{"aria-label": "help",
-                                                                            "aria-describedby": tid}),
+        html.Button("?", type="button", className="help-button", **{"aria-label": "help",
+                                                                  "aria-describedby": tid}),
         html.Span(text, id=tid, role="tooltip", className="help-tip"),
-    ], className="help-wrap", **{"data-help": tid})
+    ], className="help-wrap", **{"data-help-tip": tid})
 
 
 def panel(key: str) -> html.Details | None:

@@ -17,7 +17,6 @@ from dash import ALL, MATCH, Input, Output, State, ctx, dcc, html, no_update
 from plotly.subplots import make_subplots
 
 from vdlab.app import common, specs
-from vdlab.app import help as help_screen
 from vdlab.errors import InputError
 
 TITLE = "Input signals"
@@ -151,7 +150,7 @@ def _standard_row(v: dict) -> html.Div:
         html.Label(key, className="param-label", title=v["description"], htmlFor=None),
         field,
         html.Span(shown_unit, className="param-unit"),
-        help_screen.tip(v["description"], f"man-{key}"),
+        html.Span("?", className="help-icon", title=v["description"]),
         html.Span([a for a in about if a is not None], className="param-typical value-about"),
         html.Div(id={"type": "man-error", "key": key, "form": "catalogue"}, className="param-error"),
     ], className="param-row standard-row")
@@ -193,7 +192,7 @@ def value_fields(name: str) -> list:
             dcc.Input(id={"type": "man-value", "key": v["key"]}, type="text", value=_text(v["default"]),
                       debounce=True, className="param-input", placeholder=_text(v["default"])),
             html.Span(unit, className="param-unit"),
-            help_screen.tip(v["description"], f"man-{v['key']}"),
+            html.Span("?", className="help-icon", title=v["description"]),
             html.Span(v["description"], className="param-typical"),
             html.Div(id={"type": "man-error", "key": v["key"], "form": "catalogue"}, className="param-error"),
         ], className="param-row"))
@@ -209,8 +208,8 @@ def custom_keys(channel: str, kind: str | None) -> list:
             html.Label(key.name, className="param-label", title=key.doc),
             dcc.Input(id={"type": "sig-key", "channel": channel, "key": key.name}, type="text", debounce=True,
                       className="param-input", placeholder=("required" if key.required else "optional")),
-            help_screen.tip(f"{key.doc} ({key.kind}); a number (SI) or a value with a unit, e.g. '20 deg', "
-                            "'1.5 s'", f"sig-{channel}-{key.name}"),
+            html.Span("?", className="help-icon", title=f"{key.doc} ({key.kind}); a number (SI) or a value with "
+                                                        "a unit, e.g. '20 deg', '1.5 s'"),
             html.Span(key.doc, className="param-typical"),
             html.Div(id={"type": "man-error", "key": f"{channel}.{key.name}", "form": "custom"},
                      className="param-error"),
@@ -229,7 +228,7 @@ def custom_form() -> html.Div:
             html.Label(key, className="param-label", title=doc),
             dcc.Input(id={"type": "man-head", "key": key}, type="text", debounce=True, className="param-input",
                       value="10 s" if key == "duration" else ("80 km/h" if key == "initial_speed" else "")),
-            help_screen.tip(doc, f"head-{key}"),
+            html.Span("?", className="help-icon", title=doc),
             html.Span(doc, className="param-typical"),
             html.Div(id={"type": "man-error", "key": key, "form": "custom"}, className="param-error"),
         ], className="param-row"))

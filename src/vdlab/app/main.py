@@ -100,6 +100,7 @@ def _layout(sessions: tab_sessions.Sessions):
         "sensitivity": sensitivity.layout(), "help": help_screen.layout(), "driver": driver_screen.layout(),
         "results": results_screen.layout(), "compare": compare_screen.layout(), "tires": tire_screen.layout(),
     }
+    bodies = {key: html.Div([help_screen.panel(key), body]) for key, body in bodies.items()}  # each with its help
     return html.Div([
         dcc.Store(id="session-id", data=session.id),
         dcc.Store(id="vehicle-store", data=session.page_store()),
@@ -109,8 +110,7 @@ def _layout(sessions: tab_sessions.Sessions):
         html.H1(["vdlab ", html.Span(f"vehicle dynamics laboratory {vdlab.__version__}", className="muted")]),
         html.Div(id="app-error"),
         dcc.Tabs(id="screens", value="vehicle", children=[
-            dcc.Tab(label=title, value=key, id=f"tab-{key}", children=html.Div([help_screen.panel(key), bodies[key]],
-                                                                        id=f"screen-{key}"))
+            dcc.Tab(label=title, value=key, id=f"tab-{key}", children=html.Div(bodies[key], id=f"screen-{key}"))
             for key, title in SCREENS
         ]),
     ])

@@ -27,7 +27,6 @@ from dash import ALL, MATCH, Input, Output, State, ctx, dash_table, dcc, html, n
 
 import vdlab
 from vdlab.app import common, files, limits
-from vdlab.app import help as help_screen
 from vdlab.errors import InputError, Problem
 
 TITLE = "Vehicle data"
@@ -134,7 +133,7 @@ def field_row(p, value) -> html.Div:
                    title=p.description),
         _input(p, value),
         html.Span(unit, className="param-unit"),
-        help_screen.tip(f"{p.description}. {_typical(p)}".strip(), f"vehicle-{p.path}"),
+        html.Span("?", className="help-icon", title=f"{p.description}. {_typical(p)}".strip()),
         html.Span(_typical(p), className="param-typical"),
         html.Div(id={"type": "param-error", "path": p.path}, className="param-error"),
     ], className="param-row", id=f"row-{p.path}")
@@ -153,7 +152,7 @@ def curve_block(key, decls, flat) -> html.Div:
     tid = {"type": "curve-table", "key": key}
     return html.Div([
         html.Div([html.Span(" · ".join(p.path.rsplit(".", 1)[-1] for p in decls), className="curve-title"),
-                  *[help_screen.tip(p.description, f"curve-{p.path}") for p in decls]]),
+                  *[html.Span("?", className="help-icon", title=p.description) for p in decls]]),
         html.Div([
             html.Div([
                 dash_table.DataTable(id=tid, columns=columns, data=_table_rows(decls, flat), editable=True,
