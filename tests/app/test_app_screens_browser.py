@@ -98,6 +98,9 @@ def test_help_opens_with_f1_and_a_field_shows_its_help_on_focus(page):
     shot(page, "screens_help_on_focus")
     page.keyboard.press("Tab")  # from the field to its row's "?", a tab stop
     assert page.evaluate("document.activeElement.classList.contains('help-icon')")
+    page.locator("body").click(position={"x": 5, "y": 5})
+    page.locator("body").press("F1")
+    page.wait_for_selector("#screen-help-vehicle:not([open])")
     tab(page, "driver")
     own = page.locator(pid(type="cl", key="driver.tau"))
     own.focus()
@@ -109,10 +112,6 @@ def test_help_opens_with_f1_and_a_field_shows_its_help_on_focus(page):
     assert page.evaluate("document.activeElement.getAttribute('aria-describedby')") == "help-tip-cl-driver-tau"
     assert text.is_visible()
     shot(page, "screens_help_on_focus_closed_loop", "#screen-driver")
-    tab(page, "vehicle")
-    page.locator("body").click(position={"x": 5, "y": 5})
-    page.locator("body").press("F1")
-    page.wait_for_selector("#screen-help-vehicle:not([open])")
 
 
 def test_every_manual_link_of_every_screen_opens_a_rendered_page(page, server):
