@@ -21,6 +21,7 @@ import plotly.graph_objects as go
 from dash import ALL, Input, Output, State, dcc, html, no_update
 
 from vdlab.app import common, execution, files, input_signals, jobs, limits, outputs, specs, sweep_runs
+from vdlab.app import help as help_screen
 from vdlab.errors import InputError, Problem
 
 TITLE = "Sensitivity"
@@ -146,9 +147,13 @@ def layout() -> html.Div:
             dcc.Dropdown(id="sens-parameter", options=[{"label": p.path, "value": p.path, "title": p.description}
                                                        for p in params], multi=True,
                          value=list(DEFAULT_PARAMETERS), style={"minWidth": "520px"}),
-            html.Label("values", htmlFor="sens-values"),
-            dcc.Input(id="sens-values", type="text", value=DEFAULT_VALUES, size="30"),
-            html.Span(id="sens-unit", className="param-unit"),
+            html.Span([html.Label("values", htmlFor="sens-values"),
+                       dcc.Input(id="sens-values", type="text", value=DEFAULT_VALUES, size="30"),
+                       html.Span(id="sens-unit", className="param-unit"),
+                       help_screen.tip("Values, separated by commas: a factor of the vehicle's value (0.7x), a "
+                                       "number in the unit shown, or a value with its own unit; each value is "
+                                       "one run, and every picked parameter takes it.", "sens-values")],
+                      className="field-with-help"),
         ], className="toolbar"),
         html.Div([
             html.Label("maneuver", htmlFor="sens-maneuver"),

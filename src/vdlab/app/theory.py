@@ -19,6 +19,7 @@ import plotly.graph_objects as go
 from dash import Input, Output, State, dcc, html, no_update
 
 from vdlab.app import common, files
+from vdlab.app import help as help_screen
 from vdlab.errors import InputError
 
 TITLE = "Theory"
@@ -31,6 +32,14 @@ FIELDS = {
     "theory-radius": ("curve radius", "m", "100", 0.0, 1e5, False),
     "theory-bank": ("bank angle", "rad", "0", -math.radians(45), math.radians(45), True),
     "theory-speed": ("ride speed", "m/s", "80", 0.0, 100.0, False),
+}
+
+FIELD_HELP = {
+    "theory-friction": "Tire-road friction coefficient for the braking and lateral limits (1 dry asphalt, 0.5 wet, "
+                       "0.1 ice).",
+    "theory-radius": "Radius of the curve of the skid and rollover speeds.",
+    "theory-bank": "Superelevation of the curve (positive raises its outer edge).",
+    "theory-speed": "Speed over the random road of the ride comfort results.",
 }
 
 
@@ -210,7 +219,8 @@ def field_value(key: str, text) -> tuple[float | None, str | None]:
 def layout() -> html.Div:
     def field(key, label, value, unit):
         return html.Span([html.Label(label, htmlFor=key), " ", dcc.Input(id=key, type="text", value=value,
-                                                                         debounce=True, size="6"), f" {unit} "],
+                                                                         debounce=True, size="6"), f" {unit} ",
+                          help_screen.tip(FIELD_HELP[key], key)], className="field-with-help",
                          style={"whiteSpace": "nowrap"})
 
     fields = [field(key, label, default, common.display(unit, key)[0]) for key, (label, unit, default, *_)
