@@ -337,7 +337,8 @@ def test_every_screen_has_a_help_panel_and_every_help_button_describes_an_existi
     assert len(set(described)) == len(described)  # one text per button: no id given twice
 
 
-def test_every_manual_link_the_app_shows_opens_a_page_with_its_anchor(app, layout):
+def test_every_manual_link_the_app_shows_opens_a_page_with_its_anchor(app, layout, tmp_path, monkeypatch):
+    monkeypatch.setattr(manual, "site_dir", lambda: tmp_path)  # no built site: the app renders each page itself
     client = app.server.test_client()
     hrefs = {p["href"] for p in (n.get("props") for n in _walk(layout)) if isinstance(p, dict)
              and isinstance(p.get("href"), str) and p["href"].startswith("/docs/")}
