@@ -107,6 +107,7 @@ a1.bar(names + ["total"], vals + [at_mid.gradient * DEG_G], bottom=list(base) + 
 a1.axhline(u_sim * DEG_G, color="k", ls="--", lw=1, label=f"constant_radius: {u_sim * DEG_G:.2f} deg/g")
 a1.set(ylabel="understeer gradient [deg/g]", title=f"Breakdown at a_y = {AY_MID:g} m/s², {speed * 3.6:.0f} km/h")
 a1.tick_params(axis="x", rotation=60, labelsize=8)
+a1.set_ylim(0.0, 1.45)
 a1.legend(fontsize=8)
 aa = np.linspace(0.0, 1.6, 20)
 a2.plot(ay, np.degrees(excess), "ko", label="constant_radius steady states")
