@@ -8,7 +8,8 @@ can the driver still steer while braking?
 
 **Theory** (Wong, *Theory of Ground Vehicles*, 4th ed., §3.7; Gillespie,
 *Fundamentals of Vehicle Dynamics*, ch. 3). A tire transmits its largest
-braking force at a small slip (κ ≈ 0.1–0.2, the *peak* friction μ<sub>p</sub>)
+braking force at a small slip (κ = 0.11 for this tire on the high-friction road, the *peak* friction
+μ<sub>p</sub>)
 and less when it slides (κ = 1, μ<sub>s</sub>). The stop from v with full
 deceleration μ g after a linear build-up of t<sub>b</sub> is
 
@@ -31,6 +32,12 @@ and μ<sub>s</sub> its value at κ = 1, first at the mean static wheel load (the
 textbook bounds), then refined: each axle at its dynamic load
 F<sub>zf,r</sub> = P (l<sub>2,1</sub> ± z h)/L, and no axle braking more than its brakes
 give at full pedal.
+
+**The answer.** ABS shortens the stop by a quarter on both roads (25 %);
+without it the front wheels lock and the rear ones do not (see below why),
+and with the steering wheel turned 90° the car with locked front wheels
+keeps its heading within 1°, while the car with ABS has turned by 13° at
+the end of the 2.5 s run.
 
 **Simulation.** Four `stopping_distance` runs (pedal 1 reached in 0.15 s,
 clutch open) and two runs braking at full pedal on the low-friction road
@@ -181,7 +188,8 @@ a1.bar(labels, [r["stopping_distance"] for r in rows], color=["C0" if r["abs"] e
 for k, r in enumerate(rows):
     a1.plot([k - 0.4, k + 0.4], [r["peak"]] * 2, "k-", lw=1)
     a1.plot([k - 0.4, k + 0.4], [r["slide"]] * 2, "k:", lw=1)
-a1.set(ylabel="stopping distance [m]", title="Stops from 100 km/h (— peak, ··· sliding bound)")
+    a1.plot([k - 0.4, k + 0.4], [r["refined"] if r["abs"] else r["refined_lock"]] * 2, "C1--", lw=1.5)
+a1.set(ylabel="stopping distance [m]", title="Stops from 100 km/h (— peak, ··· sliding, - - refined bound)")
 for abs_on, res in turns.items():
     a2.plot(res["x"], res["y"], "C0" if abs_on else "C3", label=f"ABS {'on' if abs_on else 'off'}")
 a2.set(xlabel="x [m]", ylabel="y [m]", title="Braking and steering 90° on μ × 0.5")
@@ -217,4 +225,9 @@ for scale in FRICTIONS:
 # steering: with ABS the car turns (heading > 10 deg), locked it keeps its heading within 2 deg
 heading = {a: float(np.degrees(res["yaw"].iloc[-1])) for a, res in turns.items()}
 assert heading[True] > 10.0 and abs(heading[False]) < 2.0, heading
-assert mu_slide < mu_peak and 0.05 < kappa_peak < 0.3
+assert mu_slide < mu_peak and round(kappa_peak, 2) == 0.11
+# the answer as the text gives it
+for scale in FRICTIONS:
+    on, off = (next(r for r in rows if r["scale"] == scale and r["abs"] == a) for a in (True, False))
+    assert round(100 * (1 - on["stopping_distance"] / off["stopping_distance"])) == 25, (on, off)
+assert abs(heading[False]) < 1.0 and round(heading[True]) == 13, heading

@@ -34,8 +34,8 @@ utilisation falls.
 
 **The answer of the theory.** Both states pass, with little to spare in
 different places: unladen, the front curve stays above the rear one by only
-0.011 at the narrowest (the valve's knee lets the rear rise almost to the
-front around 0.3 g); laden, the front utilisation comes within 0.013 of the
+0.011 at the narrowest (the valve's knee, near 0.4 g, lets the rear rise
+almost to the front); laden, the front utilisation comes within 0.013 of the
 §3.1.1 line (the front carries a smaller share of the heavier car). The
 front axle locks first on every road up to the unladen car's critical
 deceleration of 1.24 g.
@@ -96,9 +96,10 @@ for name, chk in checks.items():
     band = (u.deceleration >= 0.15) & (u.deceleration <= 0.8)
     top = (u.deceleration + 0.07) / 0.85
     rate = (u.front >= 0.2) & (u.front <= 0.8)
-    margins[name] = (float(np.min((top - u.front)[rate])), float(np.min((u.front - u.rear)[band])))
+    margins[name] = (float(np.min((top - u.front)[rate])), float(np.min((u.front - u.rear)[band])),
+                     float(u.deceleration[band][np.argmin((u.front - u.rear)[band])]))
     print(f"{name:8s} smallest margin below the §3.1.1 line (front) {margins[name][0]:.3f}; "
-          f"smallest f_front - f_rear over 0.15..0.8 g {margins[name][1]:.3f}")
+          f"smallest f_front - f_rear over 0.15..0.8 g {margins[name][1]:.3f} (at z = {margins[name][2]:.2f} g)")
 
 # ---- the corridor figure
 fig, ax = plt.subplots(figsize=(7, 5))
@@ -170,6 +171,7 @@ for name, chk in checks.items():
     assert chk.passed, (name, chk)
     assert margins[name][0] > 0 and margins[name][1] > 0, (name, margins[name])
 # the numbers the text quotes: the margins, the critical deceleration, the class payload, the road loads
+assert 0.35 < margins["unladen"][2] < 0.45  # the narrowest point: at the knee
 assert round(margins["unladen"][1], 3) == 0.011 and round(margins["laden"][0], 3) == 0.013, margins
 assert round(float(br.critical_decelerations(states["unladen"], brakes)[-1]), 2) == 1.24
 payload = br.CLASS_LOADS["compact hatchback"].payload

@@ -32,6 +32,12 @@ rates a<sub>w</sub> < 0.315 m/s² *not uncomfortable*, 0.315–0.63 *a little
 uncomfortable*, 0.5–1 *fairly uncomfortable*, 0.8–1.6 *uncomfortable* (the
 ranges overlap, so a value may get two names).
 
+**The answer.** On class B the passengers find the ride *a little* to
+*fairly uncomfortable* (a<sub>w</sub> = 0.56 m/s² in theory, inside both
+overlapping ranges), on class C *uncomfortable* (1.13 m/s²); the full model
+gives the same reactions, with about 6 % more acceleration than the quarter
+car.
+
 **Simulation.** The full model runs at 72 km/h (the closed-loop driver
 holds the speed) along a straight road whose surface is
 `vdlab.road.iso8608` of the class, the same under both wheel tracks
@@ -170,4 +176,11 @@ assert vertical.road_class_psd("B") == 64e-6 and vertical.road_class_psd("C") ==
 assert vertical.COMFORT_REACTIONS[:4] == (("not uncomfortable", 0.0, 0.315), ("a little uncomfortable", 0.315, 0.63),
                                           ("fairly uncomfortable", 0.5, 1.0), ("uncomfortable", 0.8, 1.6))
 assert 0.9 <= dyn_index <= 1.1, dyn_index
+assert V * DURATION == 300.0
+# the answer as the text gives it
+assert results["B"]["comfort"] == ("a little uncomfortable", "fairly uncomfortable")
+assert results["C"]["comfort"] == ("uncomfortable",)
+assert [round(results[c]["theory"].weighted_rms_acceleration, 2) for c in CLASSES] == [0.56, 1.13]
+assert all(0.03 < results[c][k] / getattr(results[c]["theory"], a) - 1 < 0.09 for c in CLASSES
+           for k, a in (("rms", "rms_body_acceleration"), ("aw", "weighted_rms_acceleration")))  # "about 6 %"
 assert vertical.ROAD_BAND == (0.011, 2.83)
