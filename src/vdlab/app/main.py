@@ -26,7 +26,7 @@ import dash
 from dash import dcc, html
 
 import vdlab
-from vdlab.app import access, common, execution, help as help_screen, input_signals, jobs, limits, outputs, \
+from vdlab.app import access, animation, common, execution, help as help_screen, input_signals, jobs, limits, outputs, \
     sensitivity, sessions as tab_sessions, theory, vehicle_data
 from vdlab.errors import InputError
 
@@ -81,7 +81,7 @@ button { cursor: pointer; } button.primary { background: #1a56b0; color: white; 
 
 SCREENS = (
     ("vehicle", vehicle_data.TITLE), ("signals", input_signals.TITLE), ("execution", execution.TITLE),
-    ("outputs", outputs.TITLE), ("theory", theory.TITLE), ("sensitivity", sensitivity.TITLE),
+    ("outputs", outputs.TITLE), ("anim", animation.TITLE), ("theory", theory.TITLE), ("sensitivity", sensitivity.TITLE),
     ("help", help_screen.TITLE),
 )
 
@@ -95,7 +95,7 @@ def _layout(sessions: tab_sessions.Sessions):
             f"{limits.SESSION_IDLE_S / 60:g} minutes: close a tab, or try again later.", "error", id="app-full")])
     bodies = {
         "vehicle": vehicle_data.layout(session.vehicle), "signals": input_signals.layout(),
-        "execution": execution.layout(), "outputs": outputs.layout(), "theory": theory.layout(),
+        "execution": execution.layout(), "outputs": outputs.layout(), "anim": animation.layout(), "theory": theory.layout(),
         "sensitivity": sensitivity.layout(), "help": help_screen.layout(),
     }
     return html.Div([
@@ -164,7 +164,7 @@ def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = N
     given, is required of every request (:mod:`vdlab.app.access`).
     """
     app = dash.Dash(__name__, title="vdlab", suppress_callback_exceptions=True, update_title=None,
-                    on_error=_on_error)
+                    on_error=_on_error, assets_path_ignore=["vendor"])  # vendor/: loaded by the scripts that use it
     app.index_string = app.index_string.replace("</head>", f"<style>{CSS}</style></head>")
     queue = queue or jobs.JobQueue(workers=workers)
     if warm:
@@ -179,6 +179,7 @@ def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = N
     input_signals.register(app, sessions)
     execution.register(app, queue, simulate, sessions)
     outputs.register(app, queue, sessions)
+    animation.register(app, queue, sessions)
     theory.register(app, sessions)
     sensitivity.register(app, queue, simulate)
     _docs_route(app)
