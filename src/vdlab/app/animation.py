@@ -254,7 +254,7 @@ def register(app, queue: jobs.JobQueue, sessions) -> None:
         finished = _finished(queue, sessions.require(session_id).id)
         options = [{"label": f"{j.id} {j.label}", "value": j.id} for j in finished]
         ids = {j.id for j in finished}
-        if ctx.triggered_id == "output-runs" or not picked:  # follow the Outputs screen's choice
+        if "output-runs.value" in ctx.triggered_prop_ids or not picked:  # follow the Outputs screen's choice
             picked = outputs_picked
         return options, [i for i in (picked if isinstance(picked, list) else []) if i in ids][:MAX_RUNS]
 

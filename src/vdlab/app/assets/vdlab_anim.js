@@ -10,7 +10,8 @@
  *
  * The time cursor: hovering or clicking a time plot writes the store time-cursor (source "plot"), which
  * moves the cars; playing or the time slider writes it too (source "anim", at most CURSOR_WRITE_MS apart),
- * and the cursor is drawn as a vertical line on the time plots (a Plotly shape, at most PLOT_DRAW_MS apart).
+ * and the cursor is drawn as a vertical line on the time plots (an element over the plot, placed with the
+ * plot's x axis, at most PLOT_DRAW_MS apart).
  * This script never asks the server anything.
  */
 (function () {
@@ -19,9 +20,8 @@
   const SCRIPT_URL = (document.currentScript && document.currentScript.src) || window.location.href;
   const THREE_URL = new URL("vendor/three/three.module.min.js", SCRIPT_URL).href;
   const PLOTS = ["anim-plot", "output-time-plot"];  // time plots that show the cursor
-  const CURSOR = "vdlab-time-cursor";  // name of the cursor's Plotly shape
   const CURSOR_WRITE_MS = 200;  // the store time-cursor is written at most this often while playing
-  const PLOT_DRAW_MS = 200;  // the plots' cursor line is redrawn at most this often (a Plotly relayout)
+  const PLOT_DRAW_MS = 50;  // the plots' cursor line is moved at most this often
   const READOUT_MS = 100;  // the time slider and readout follow the playing time at most this often
   const COLORS = ["#1a56b0", "#d9822b"];  // car 1, car 2
   const SPEEDS = [0.1, 0.25, 0.5, 1, 2, 4];
@@ -40,7 +40,7 @@
     runs: [], cars: [], t0: 0, t1: 0, time: 0, playing: false, speed: 1, exaggeration: 1, cameraMode: "chase",
     forces: true, dirty: true, frames: 0, lastTs: null, lastCursorWrite: 0, cursorPending: false,
     lastPlotDraw: 0, fixedEye: null, ui: null, glInfo: null, pending: null, scale: 1, fps: null, window: null,
-    lastReadout: 0,
+    lastReadout: 0, viewWidth: 0, size: "", observed: null, resizeObserver: null,
   };
 
   // -- the time cursor --------------------------------------------------------------------------------
@@ -54,20 +54,34 @@
     if (dc && dc.set_props) dc.set_props("time-cursor", {data: {t: round(S.time, 4), source: "anim"}});
   }
 
+  // The cursor on a time plot: a thin element over the plot at the time's pixel (the plot's own x axis, so
+  // it follows zoom and pan), moved by a CSS transform: cheaper than a Plotly relayout at this rate.
   function drawPlotCursors(now) {
-    if (now - S.lastPlotDraw < PLOT_DRAW_MS || !window.Plotly || !S.runs.length) return;
+    if (now - S.lastPlotDraw < PLOT_DRAW_MS) return;
     S.lastPlotDraw = now;
     for (const id of PLOTS) {
       const box = document.getElementById(id);
       const gd = box && box.querySelector(".js-plotly-plot");
-      if (!gd || !gd._fullLayout || !gd.layout) continue;
-      const shapes = (gd.layout.shapes || []).filter(s => s.name !== CURSOR);
-      const drawn = (gd.layout.shapes || []).find(s => s.name === CURSOR);
-      if (drawn && Math.abs(drawn.x0 - S.time) < 1e-9) continue;
-      if (!gd.data || !gd.data.length) continue;  // an empty plot has no time axis
-      shapes.push({type: "line", name: CURSOR, xref: "x", yref: "paper", x0: S.time, x1: S.time, y0: 0, y1: 1,
-                   line: {color: "#c2255c", width: 1.5}, layer: "above"});
-      window.Plotly.relayout(gd, {shapes: shapes});
+      const L = gd && gd._fullLayout, ax = L && L.xaxis;
+      if (!ax || typeof ax.l2p !== "function" || !L._size) continue;
+      let line = gd.querySelector(":scope > .vdlab-time-cursor");
+      if (!line) {
+        line = document.createElement("div");
+        line.className = "vdlab-time-cursor";
+        gd.appendChild(line);
+      }
+      const x = ax._offset + ax.l2p(S.time);
+      const shown = S.runs.length > 0 && gd.data && gd.data.length > 0 && x >= ax._offset - 0.5 &&
+                    x <= ax._offset + ax._length + 0.5;
+      const place = `${L._size.t}/${L._size.h}`;
+      if (line.dataset.place !== place) {
+        line.style.top = L._size.t + "px";
+        line.style.height = L._size.h + "px";
+        line.dataset.place = place;
+      }
+      line.style.display = shown ? "block" : "none";
+      line.style.transform = `translateX(${x.toFixed(1)}px)`;
+      line.dataset.time = S.time.toFixed(4);
     }
   }
 
@@ -102,11 +116,43 @@
     return mesh;
   }
 
-  function arrow(color) {
+  // The tire forces of one car: two arrows per wheel (in the road plane; vertical), drawn as one set of line
+  // segments (the shafts) and one instanced cone mesh (the heads): two draw calls for the eight arrows.
+  const ARROW_COLORS = [0xc92a2a, 0x2b8a3e];  // force in the road plane, vertical load
+  const HEAD = 0.16;  // m: arrowhead length (half of a shaft, for shorter arrows)
+
+  function forceArrows(count) {
     const T = S.THREE;
-    const a = new T.ArrowHelper(new T.Vector3(1, 0, 0), new T.Vector3(), 1, color, 0.18, 0.1);
-    a.visible = false;
-    return a;
+    const shafts = new T.BufferGeometry(), colors = [];
+    shafts.setAttribute("position", new T.Float32BufferAttribute(new Float32Array(6 * count), 3));
+    for (let i = 0; i < count; i++) {
+      const c = new T.Color(ARROW_COLORS[i % 2]);
+      colors.push(c.r, c.g, c.b, c.r, c.g, c.b);
+    }
+    shafts.setAttribute("color", new T.Float32BufferAttribute(colors, 3));
+    const lines = new T.LineSegments(shafts, new T.LineBasicMaterial({vertexColors: true}));
+    lines.frustumCulled = false;
+    const heads = new T.InstancedMesh(new T.ConeGeometry(0.055, 1, 8).translate(0, -0.5, 0),
+                                      new T.MeshBasicMaterial(), count);
+    heads.frustumCulled = false;
+    for (let i = 0; i < count; i++) heads.setColorAt(i, new T.Color(ARROW_COLORS[i % 2]));
+    return {lines: lines, heads: heads, visible: new Array(count).fill(false)};
+  }
+
+  const UP = {x: 0, y: 1, z: 0};
+  function setArrow(arrows, i, from, dir, length) {
+    const T = S.THREE, pos = arrows.lines.geometry.attributes.position, shown = length > 0.005;
+    arrows.visible[i] = shown;
+    const tip = [from[0] + dir[0] * length, from[1] + dir[1] * length, from[2] + dir[2] * length];
+    pos.setXYZ(2 * i, from[0], from[1], from[2]);
+    pos.setXYZ(2 * i + 1, shown ? tip[0] : from[0], shown ? tip[1] : from[1], shown ? tip[2] : from[2]);
+    pos.needsUpdate = true;
+    const head = Math.min(HEAD, 0.5 * length);
+    const m = new T.Matrix4().compose(new T.Vector3(tip[0], tip[1], tip[2]),
+      new T.Quaternion().setFromUnitVectors(new T.Vector3(UP.x, UP.y, UP.z), new T.Vector3(dir[0], dir[1], dir[2])),
+      shown ? new T.Vector3(1, head, 1) : new T.Vector3(0, 0, 0));
+    arrows.heads.setMatrixAt(i, m);
+    arrows.heads.instanceMatrix.needsUpdate = true;
   }
 
   function buildCar(run, index) {
@@ -121,10 +167,10 @@
     const belt = 0.62 * H;
     body.add(box([L, W, belt - clearance], [mid, 0, (clearance + belt) / 2 - h], material(color, 0.5), 0x222222));
     body.add(box([0.5 * L, 0.86 * W, H - belt], [mid - 0.06 * L, 0, (belt + H) / 2 - h],
-                 material(0xbfd4ea, 0.35), 0x444444));
+                 material(0xbfd4ea, 0.35)));
     body.add(box([0.04, 0.8 * W, 0.12], [mid + L / 2, 0, belt - 0.15 - h], material(0xfff3bf, 1)));  // the front
     body.add(new T.Mesh(new T.SphereGeometry(0.07, 12, 8), material(0x111111, 1)));  // the CG
-    const wheels = [], forces = [];
+    const wheels = [];
     const corners = {fl: [v.cg_to_front_axle, v.track_front / 2, v.tire_radius_front],
                      fr: [v.cg_to_front_axle, -v.track_front / 2, v.tire_radius_front],
                      rl: [-v.cg_to_rear_axle, v.track_rear / 2, v.tire_radius_rear],
@@ -136,21 +182,14 @@
       steer.add(spin);
       const width = 0.65 * r;
       spin.add(new T.Mesh(new T.CylinderGeometry(r, r, width, 24), material(0x2b2b2b, 1)));
-      for (const angle of [0, Math.PI / 2]) {  // spokes, so that the spin shows
-        const spoke = box([1.7 * r, width + 0.01, 0.07], [0, 0, 0], material(0xd0d0d0, 1));
-        spoke.rotation.y = angle;
-        spin.add(spoke);
-      }
+      spin.add(box([1.7 * r, width + 0.01, 0.08], [0, 0, 0], material(0xd0d0d0, 1)));  // a bar: the spin shows
       root.add(steer);
-      const horizontal = arrow(0xc92a2a), vertical = arrow(0x2b8a3e);
-      horizontal.position.set(x, y, 0.02);
-      vertical.position.set(x, y, 0.02);
-      root.add(horizontal, vertical);
-      wheels.push({name: w, steer: steer, spin: spin});
-      forces.push({name: w, horizontal: horizontal, vertical: vertical});
+      wheels.push({name: w, steer: steer, spin: spin, contact: [x, y, 0.02]});
     }
+    const arrows = forceArrows(8);
+    root.add(arrows.lines, arrows.heads);
     const fz0 = ["fl", "fr", "rl", "rr"].reduce((s, w) => s + run.frames.values["fz_" + w][0], 0) / 4;
-    return {run: run, root: root, body: body, wheels: wheels, forces: forces, color: color,
+    return {run: run, root: root, body: body, wheels: wheels, arrows: arrows, color: color,
             forceScale: FORCE_LENGTH / Math.max(fz0, 100),
             h0: run.frames.values.z[0] - run.frames.values.road_height[0],
             roll0: run.frames.values.roll[0] - Math.atan(run.frames.values.road_bank[0]),
@@ -202,15 +241,13 @@
   }
 
   function coneMeshes(cones) {
-    const T = S.THREE, group = new T.Group(), mat = material(0xe8590c, 1);
-    const geo = new T.ConeGeometry(0.12, 0.45, 12);
-    for (let i = 0; i < cones.x.length; i++) {
-      const m = new T.Mesh(geo, mat);
-      m.rotation.x = Math.PI / 2;  // the cone's axis from y to z (up)
-      m.position.set(cones.x[i], cones.y[i], cones.z[i] + 0.225);
-      group.add(m);
-    }
-    return group;
+    const T = S.THREE, n = cones.x.length;
+    const mesh = new T.InstancedMesh(new T.ConeGeometry(0.12, 0.45, 12).rotateX(Math.PI / 2),  // axis up (z)
+                                     material(0xe8590c, 1), n);
+    const m = new T.Matrix4();
+    for (let i = 0; i < n; i++) mesh.setMatrixAt(i, m.makeTranslation(cones.x[i], cones.y[i], cones.z[i] + 0.225));
+    mesh.computeBoundingSphere();
+    return mesh;
   }
 
   function rebuild() {
@@ -264,21 +301,15 @@
       w.steer.position.z = at("unsprung_z_" + w.name);
       w.spin.rotation.y = at("spin_angle_" + w.name);
     }
-    for (const f of car.forces) {
-      const delta = at("steer_angle_" + f.name), fx = at("fx_" + f.name), fy = at("fy_" + f.name);
-      const fz = at("fz_" + f.name), c = Math.cos(delta), s = Math.sin(delta);
-      const hx = fx * c - fy * s, hy = fx * s + fy * c, size = Math.hypot(hx, hy);
-      show(f.horizontal, S.forces && size > 1, hx / size, hy / size, 0, size * car.forceScale);
-      show(f.vertical, S.forces && Math.abs(fz) > 1, 0, 0, Math.sign(fz), Math.abs(fz) * car.forceScale);
-    }
-  }
-
-  function show(a, visible, dx, dy, dz, length) {
-    a.visible = visible;
-    if (!visible) return;
-    a.setDirection(new S.THREE.Vector3(dx, dy, dz));
-    const head = Math.min(0.18, 0.5 * length);
-    a.setLength(length, head, 0.6 * head);
+    car.wheels.forEach((w, i) => {
+      const delta = at("steer_angle_" + w.name), fx = at("fx_" + w.name), fy = at("fy_" + w.name);
+      const fz = at("fz_" + w.name), c = Math.cos(delta), s = Math.sin(delta);
+      const hx = fx * c - fy * s, hy = fx * s + fy * c, size = Math.hypot(hx, hy);  // wheel axes to the road frame
+      setArrow(car.arrows, 2 * i, w.contact, size > 0 ? [hx / size, hy / size, 0] : [1, 0, 0],
+               S.forces && size > 1 ? size * car.forceScale : 0);
+      setArrow(car.arrows, 2 * i + 1, w.contact, [0, 0, fz < 0 ? -1 : 1],
+               S.forces && Math.abs(fz) > 1 ? Math.abs(fz) * car.forceScale : 0);
+    });
   }
 
   function aim() {
@@ -290,8 +321,8 @@
     }
     const p = car.root.position, yaw = car.root.rotation.z;
     if (S.cameraMode === "chase") {
-      const back = 4 + 1.6 * car.run.vehicle.length;
-      S.camera.position.set(p.x - back * Math.cos(yaw), p.y - back * Math.sin(yaw), p.z + 3.2);
+      const back = 3 + 1.5 * car.run.vehicle.length;
+      S.camera.position.set(p.x - back * Math.cos(yaw), p.y - back * Math.sin(yaw), p.z + 3.6);
     } else {
       S.camera.position.set(S.fixedEye[0], S.fixedEye[1], S.fixedEye[2]);
     }
@@ -300,9 +331,18 @@
 
   // -- the loop ---------------------------------------------------------------------------------------
 
+  // The view's width comes from a ResizeObserver (reading it in every frame would force a layout of the page)
+  function observe(view) {
+    if (S.observed === view) return;
+    if (S.resizeObserver) S.resizeObserver.disconnect();
+    S.resizeObserver = new ResizeObserver(entries => { S.viewWidth = entries[0].contentRect.width; S.dirty = true; });
+    S.resizeObserver.observe(view);
+    S.observed = view;
+  }
+
   function visibleView() {
     const c = S.renderer && S.renderer.domElement;
-    return c && c.isConnected && c.offsetParent !== null;
+    return c && c.isConnected && S.viewWidth > 0;  // a screen not shown is not in the page (dcc.Tabs)
   }
 
   function mount() {
@@ -310,6 +350,7 @@
     if (controls && S.ui && S.ui.root.parentNode !== controls) controls.appendChild(S.ui.root);
     if (view && S.renderer && S.renderer.domElement.parentNode !== view) {
       view.appendChild(S.renderer.domElement);
+      observe(view);
       S.dirty = true;
     }
     if (view && S.error && !view.querySelector(".anim-error")) {
@@ -324,10 +365,11 @@
   }
 
   function resize() {
-    const c = S.renderer.domElement, view = c.parentNode;
-    const w = Math.max(200, Math.min(VIEW_WIDTH, Math.floor(view.clientWidth))), h = VIEW_HEIGHT;
-    if (c.clientWidth !== w || c.clientHeight !== h || S.renderer.getPixelRatio() !== S.scale) {
-      S.renderer.setPixelRatio(S.scale);
+    const w = Math.max(200, Math.min(VIEW_WIDTH, Math.floor(S.viewWidth))), h = VIEW_HEIGHT;
+    const scale = S.playing ? S.scale : 1;  // a still picture is drawn at full resolution
+    if (S.size !== `${w}x${h}` || S.renderer.getPixelRatio() !== scale) {
+      S.size = `${w}x${h}`;
+      S.renderer.setPixelRatio(scale);
       S.renderer.setSize(w, h);  // CSS size w x h; the drawing buffer w x h times the render scale
       S.camera.aspect = w / h;
       S.camera.updateProjectionMatrix();
@@ -484,12 +526,13 @@
     S.playing = on && S.runs.length > 0;
     S.ui.play.textContent = S.playing ? "Pause" : "Play";
     S.ui.play.setAttribute("aria-pressed", String(S.playing));
-    if (!S.playing) writeCursor(true);
+    if (!S.playing) { writeCursor(true); S.dirty = true; }  // redrawn at full resolution
   }
 
   function seek(t) {
     if (!S.runs.length || !isFinite(t)) return;
     S.time = Math.min(Math.max(t, S.t0), S.t1);
+    for (const car of S.cars) pose(car, S.time);  // at once: what the page asks of the cars is their pose at t
     S.dirty = true;
     updateTime();
   }
@@ -516,6 +559,7 @@
                 renderer: info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER)};
     S.scene = new THREE.Scene();
     S.scene.background = new THREE.Color(0xdfe8f1);
+    S.scene.fog = new THREE.Fog(0xdfe8f1, 90, 400);  // the far road fades into the sky
     S.scene.add(new THREE.HemisphereLight(0xffffff, 0x80848a, 2.2));
     const sun = new THREE.DirectionalLight(0xffffff, 1.6);
     sun.position.set(-30, -50, 80);
@@ -550,8 +594,7 @@
                                            z: c.root.position.z, yaw: c.root.rotation.z,
                                            roll: c.body.rotation.x, pitch: c.body.rotation.y,
                                            heave: c.body.position.z,
-                                           arrows: c.forces.filter(f => f.horizontal.visible ||
-                                                                        f.vertical.visible).length}))}),
+                                           arrows: c.arrows.visible.filter(v => v).length}))}),
   };
 
   window.dash_clientside = Object.assign({}, window.dash_clientside, {vdlab_anim: {
