@@ -216,11 +216,14 @@ def test_two_runs_are_two_cars_in_the_chase_and_the_fixed_camera(page):
     assert cars[0]["id"] == lane and cars[1]["id"] != lane
     assert page.locator("#anim-legend .anim-legend-item").count() == 2
     page.select_option("#anim-exaggeration", "5")
-    page.evaluate("window.vdlabAnim.seek(3.6)")  # the lane change's first turn: body roll, steer, side forces
-    page.wait_for_function("window.vdlabAnim.state().time === 3.6")
+    # the moment of the largest body roll of the lane change (the track begins 60 m, 3.6 s, after the start)
+    t_roll = page.evaluate("""() => { let best = [0, 0];
+        for (let t = 3.6; t < 9; t += 0.1) { window.vdlabAnim.seek(t); const r = Math.abs(window.vdlabAnim.state()
+            .cars[0].roll); if (r > best[1]) best = [t, r]; } window.vdlabAnim.seek(best[0]); return best[0]; }""")
     s = state(page)
-    assert s["exaggeration"] == 5 and all(c["arrows"] == 8 for c in s["cars"])
-    assert abs(s["cars"][0]["roll"]) > 0.05  # 5 x a few degrees of roll
+    assert s["exaggeration"] == 5 and s["time"] == pytest.approx(t_roll)
+    assert abs(s["cars"][0]["roll"]) > 5 * 0.01  # five times a roll of more than half a degree
+    assert all(c["arrows"] == 8 for c in s["cars"])
     page.wait_for_selector("#anim-view canvas")
     page.locator("#anim-view").screenshot(path=str(SHOTS / "anim_chase.png"))
     page.select_option("#anim-camera", "fixed")
