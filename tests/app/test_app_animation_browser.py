@@ -228,6 +228,7 @@ def test_two_runs_are_two_cars_in_the_chase_and_the_fixed_camera(page):
     page.locator("#anim-view").screenshot(path=str(SHOTS / "anim_chase.png"))
     page.select_option("#anim-camera", "fixed")
     page.wait_for_function("window.vdlabAnim.state().camera === 'fixed'")
+    page.evaluate("t => window.vdlabAnim.seek(t)", t_roll + 1.5)  # the cars pass the camera
     page.locator("#anim-view").screenshot(path=str(SHOTS / "anim_fixed.png"))
     page.uncheck("#anim-forces")
     page.wait_for_function("window.vdlabAnim.state().cars.every(c => c.arrows === 0)")

@@ -29,7 +29,7 @@ import pandas  # noqa: F401  (imported with the app: this screen's first two cal
 #                          and the one that found pandas half imported by the other would fail)
 from dash import ClientsideFunction, Input, Output, State, dcc, html
 
-from vdlab.app import common, jobs, outputs, specs
+from vdlab.app import common, jobs, limits, outputs, specs
 
 TITLE = "3-D"
 FRAME_RATE = 30.0  # Hz: frames sent per second of simulated time (the browser interpolates between them)
@@ -208,7 +208,7 @@ def layout() -> html.Div:
             html.Label("Runs shown", htmlFor="anim-runs"),
             dcc.Dropdown(id="anim-runs", multi=True, placeholder=f"up to {MAX_RUNS} finished runs of this tab",
                          style={"minWidth": "360px"}),
-            html.Span(f"one or two runs of the Outputs screen; two are drawn as two cars", className="muted"),
+            html.Span("one or two runs of the Outputs screen; two are drawn as two cars", className="muted"),
         ], className="toolbar"),
         html.Div(id="anim-message"),
         html.Div(id="anim-controls", className="anim-controls"),
@@ -237,6 +237,13 @@ def pick(ids, finished_ids) -> tuple[list[str], str | None]:
         note = (f"{len(known)} runs picked; the 3-D view overlays at most {MAX_RUNS}: showing "
                 f"{', '.join(known[:MAX_RUNS])}")
     return known[:MAX_RUNS], note
+
+
+def plot_channels(names) -> list[str]:
+    """The channels of the Outputs screen's picker that the registry declares, each once, as many as it plots."""
+    known = {c.name for c in outputs.registry()}
+    picked = dict.fromkeys(n for n in (names if isinstance(names, list) else []) if isinstance(n, str) and n in known)
+    return list(picked)[:limits.MAX_PLOTTED_CHANNELS]
 
 
 def register(app, queue: jobs.JobQueue, sessions) -> None:
@@ -292,8 +299,9 @@ def register(app, queue: jobs.JobQueue, sessions) -> None:
         session = sessions.require(session_id)
         finished = {j.id: j for j in _finished(queue, session.id)}
         shown, _ = pick(ids, set(finished))
-        fig = outputs.time_figure([(finished[i], finished[i].result) for i in shown], outputs._channels(channels))
-        rows = max(1, len(outputs._channels(channels)))
+        channels = plot_channels(channels)
+        fig = outputs.time_figure([(finished[i], finished[i].result) for i in shown], channels)
+        rows = max(1, len(channels))
         fig.update_layout(height=max(220, PLOT_ROW_HEIGHT * rows + 60), hovermode="x", margin=dict(t=10))
         return fig
 

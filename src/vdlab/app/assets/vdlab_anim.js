@@ -119,7 +119,7 @@
   // The tire forces of one car: two arrows per wheel (in the road plane; vertical), drawn as one set of line
   // segments (the shafts) and one instanced cone mesh (the heads): two draw calls for the eight arrows.
   const ARROW_COLORS = [0xc92a2a, 0x2b8a3e];  // force in the road plane, vertical load
-  const HEAD = 0.16;  // m: arrowhead length (half of a shaft, for shorter arrows)
+  const HEAD = 0.22;  // m: arrowhead length (half of a shaft, for shorter arrows)
 
   function forceArrows(count) {
     const T = S.THREE;
@@ -130,11 +130,11 @@
       colors.push(c.r, c.g, c.b, c.r, c.g, c.b);
     }
     shafts.setAttribute("color", new T.Float32BufferAttribute(colors, 3));
-    const lines = new T.LineSegments(shafts, new T.LineBasicMaterial({vertexColors: true}));
-    lines.frustumCulled = false;
-    const heads = new T.InstancedMesh(new T.ConeGeometry(0.055, 1, 8).translate(0, -0.5, 0),
-                                      new T.MeshBasicMaterial(), count);
-    heads.frustumCulled = false;
+    // drawn over the body and the wheels (no depth test, last): the forces are what the arrows are there for
+    const lines = new T.LineSegments(shafts, new T.LineBasicMaterial({vertexColors: true, depthTest: false}));
+    const heads = new T.InstancedMesh(new T.ConeGeometry(0.08, 1, 8).translate(0, -0.5, 0),
+                                      new T.MeshBasicMaterial({depthTest: false}), count);
+    for (const part of [lines, heads]) { part.frustumCulled = false; part.renderOrder = 10; }
     for (let i = 0; i < count; i++) heads.setColorAt(i, new T.Color(ARROW_COLORS[i % 2]));
     return {lines: lines, heads: heads, visible: new Array(count).fill(false)};
   }
@@ -232,11 +232,12 @@
     const plane = new T.Mesh(new T.PlaneGeometry(w, d), new T.MeshBasicMaterial({color: ROAD_COLOR}));
     plane.position.set((road.x0 + road.x1) / 2, (road.y0 + road.y1) / 2, road.z);
     group.add(plane);
-    const size = 5 * Math.ceil(Math.max(w, d) / 5);
-    const grid = new T.GridHelper(size, size / 5, 0xaaaaaa, 0x8d9096);  // 5 m squares
-    grid.rotation.x = Math.PI / 2;  // from the x-z plane to the road's x-y plane
-    grid.position.set((road.x0 + road.x1) / 2, (road.y0 + road.y1) / 2, road.z + 0.005);
-    group.add(grid);
+    const lines = [], z = road.z + 0.005;  // a 5-m grid on the plane, so that the motion shows
+    for (let x = 5 * Math.ceil(road.x0 / 5); x <= road.x1; x += 5) lines.push(x, road.y0, z, x, road.y1, z);
+    for (let y = 5 * Math.ceil(road.y0 / 5); y <= road.y1; y += 5) lines.push(road.x0, y, z, road.x1, y, z);
+    const grid = new T.BufferGeometry();
+    grid.setAttribute("position", new T.Float32BufferAttribute(lines, 3));
+    group.add(new T.LineSegments(grid, new T.LineBasicMaterial({color: 0x8d9096})));
     return group;
   }
 
@@ -281,9 +282,9 @@
     const v = S.runs[0].frames.values;
     const x0 = Math.min(...v.x), x1 = Math.max(...v.x), y0 = Math.min(...v.y), y1 = Math.max(...v.y);
     const extent = Math.max(x1 - x0, y1 - y0);
-    const away = Math.min(Math.max(0.45 * extent, 12), 90);
+    const away = Math.min(Math.max(0.15 * extent, 12), 30);
     const z = Math.max(...v.road_height);
-    return [(x0 + x1) / 2, y0 - away, z + Math.max(4, 0.25 * away)];  // beside the path, on its right
+    return [(x0 + x1) / 2, y0 - away, z + 0.3 * away];  // beside the middle of the path, on its right
   }
 
   function pose(car, t) {
@@ -326,6 +327,10 @@
     } else {
       S.camera.position.set(S.fixedEye[0], S.fixedEye[1], S.fixedEye[2]);
     }
+    // the fixed camera zooms as the car goes away (about 14 m of scene across the view), the chase camera does not
+    const far = Math.hypot(p.x - S.camera.position.x, p.y - S.camera.position.y, p.z - S.camera.position.z);
+    const fov = S.cameraMode === "chase" ? 45 : Math.min(45, Math.max(6, 2 * Math.atan(7 / far) * 180 / Math.PI));
+    if (Math.abs(S.camera.fov - fov) > 1e-3) { S.camera.fov = fov; S.camera.updateProjectionMatrix(); }
     S.camera.lookAt(p.x, p.y, p.z + 0.6);
   }
 
