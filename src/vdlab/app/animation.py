@@ -16,8 +16,8 @@ to what the eye can tell apart. The browser draws with three.js
 The time cursor is shared with the time plots: the store ``time-cursor``
 (``{"t": s, "source": "plot" | "anim"}``) is written by hovering or clicking a
 time plot (the Outputs screen's or this screen's) and by the animation while it
-plays; the animation follows the plots, and both plots draw the cursor as a
-vertical line (a Plotly shape, redrawn at most a few times a second).
+plays; the animation follows the plots, and both plots show the cursor as a
+vertical line (an element over the plot, placed with the plot's own x axis).
 """
 
 from __future__ import annotations

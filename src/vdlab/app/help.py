@@ -28,6 +28,10 @@ SCREENS = (
     ("Outputs", "Any channel on time plots (several channels and runs overlaid), the trajectory, the g-g "
      "diagram, each tire's friction ellipse (Fx against Fy with the μ·Fz ellipse of the tire's peak friction) "
      "and the metrics table; download a run's channels as CSV or MAT.", "channels.md"),
+    ("3-D", "One or two finished runs animated as cars: body roll, pitch and heave (with an exaggeration factor), "
+     "wheels with steer and spin, tire forces as arrows, the road and the cones of a lane change; chase or "
+     "fixed camera. Hover over a time plot and the cars move to that time; play, and the plots' cursor "
+     "follows.", "getting-started.md"),
     ("Theory", "The analytical results for the current vehicle: performance diagram, maximum speed, "
      "gradeability and acceleration; ideal and installed braking-force distribution and lock order; skid and "
      "rollover speeds and understeer; quarter-car and pitch-bounce frequencies and ride comfort.", None),
