@@ -49,6 +49,10 @@ SCREENS = {
                 "among them), the trajectory, the g-g diagram, each tire's friction ellipse (Fx against Fy with "
                 "the μ·Fz ellipse of the tire's peak friction) and the metrics table; download a run's channels as "
                 "CSV or MAT.", "channels.md"),
+    "anim": ("3-D", "One or two finished runs animated as cars: body roll, pitch and heave (with an exaggeration "
+             "factor), wheels with steer and spin, tire forces as arrows, the road and the cones of a lane change; "
+             "chase or fixed camera. Hover over a time plot and the cars move to that time; play, and the plots' "
+             "cursor follows.", "getting-started.md"),
     "results": ("Saved results", "Load the results of an earlier run back: the channels.csv that 'vdlab run' or "
                 "the Outputs screen wrote, or a .zip of a whole run folder (channels.csv with its summary.json). "
                 "The file is checked (channel names, units, numbers, time increasing, size) and the run joins "

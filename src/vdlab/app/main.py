@@ -25,8 +25,8 @@ import dash
 from dash import dcc, html
 
 import vdlab
-from vdlab.app import access, common, execution, help as help_screen, input_signals, jobs, limits, outputs, \
-    sensitivity, sessions as tab_sessions, theory, vehicle_data
+from vdlab.app import access, animation, common, execution, help as help_screen, input_signals, jobs, limits, \
+    outputs, sensitivity, sessions as tab_sessions, theory, vehicle_data
 from vdlab.app import compare_screen, driver_screen, manual, results_screen, tire_screen
 from vdlab.errors import InputError
 
@@ -81,9 +81,9 @@ button { cursor: pointer; } button.primary { background: #1a56b0; color: white; 
 
 SCREENS = (
     ("vehicle", vehicle_data.TITLE), ("signals", input_signals.TITLE), ("driver", driver_screen.TITLE),
-    ("execution", execution.TITLE), ("outputs", outputs.TITLE), ("results", results_screen.TITLE),
-    ("compare", compare_screen.TITLE), ("tires", tire_screen.TITLE), ("theory", theory.TITLE),
-    ("sensitivity", sensitivity.TITLE), ("help", help_screen.TITLE),
+    ("execution", execution.TITLE), ("outputs", outputs.TITLE), ("anim", animation.TITLE),
+    ("results", results_screen.TITLE), ("compare", compare_screen.TITLE), ("tires", tire_screen.TITLE),
+    ("theory", theory.TITLE), ("sensitivity", sensitivity.TITLE), ("help", help_screen.TITLE),
 )
 
 
@@ -96,9 +96,10 @@ def _layout(sessions: tab_sessions.Sessions):
             f"{limits.SESSION_IDLE_S / 60:g} minutes: close a tab, or try again later.", "error", id="app-full")])
     bodies = {
         "vehicle": vehicle_data.layout(session.vehicle), "signals": input_signals.layout(),
-        "execution": execution.layout(), "outputs": outputs.layout(), "theory": theory.layout(),
-        "sensitivity": sensitivity.layout(), "help": help_screen.layout(), "driver": driver_screen.layout(),
-        "results": results_screen.layout(), "compare": compare_screen.layout(), "tires": tire_screen.layout(),
+        "execution": execution.layout(), "outputs": outputs.layout(), "anim": animation.layout(),
+        "theory": theory.layout(), "sensitivity": sensitivity.layout(), "help": help_screen.layout(),
+        "driver": driver_screen.layout(), "results": results_screen.layout(), "compare": compare_screen.layout(),
+        "tires": tire_screen.layout(),
     }
     bodies = {key: html.Div([help_screen.panel(key), body]) for key, body in bodies.items()}  # each with its help
     return html.Div([
@@ -167,7 +168,7 @@ def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = N
     given, is required of every request (:mod:`vdlab.app.access`).
     """
     app = dash.Dash(__name__, title="vdlab", suppress_callback_exceptions=True, update_title=None,
-                    on_error=_on_error)
+                    on_error=_on_error, assets_path_ignore=["vendor"])  # vendor/: loaded by the scripts that use it
     app.index_string = app.index_string.replace("</head>", f"<style>{CSS}</style></head>")
     queue = queue or jobs.JobQueue(workers=workers)
     if warm:
@@ -182,6 +183,7 @@ def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = N
     input_signals.register(app, sessions)
     execution.register(app, queue, simulate, sessions)
     outputs.register(app, queue, sessions)
+    animation.register(app, queue, sessions)
     theory.register(app, sessions)
     sensitivity.register(app, queue, simulate)
     driver_screen.register(app, sessions)
