@@ -20,9 +20,11 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def start(*args: str, poll: float = 0.2, within: float = 60.0) -> tuple[subprocess.Popen, str]:
-    """The server process and its URL (``http://127.0.0.1:port``) once it answers ``/`` with 200."""
-    port = free_port()
+def start(*args: str, poll: float = 0.2, within: float = 60.0, port: int | None = None
+          ) -> tuple[subprocess.Popen, str]:
+    """The server process and its URL (``http://127.0.0.1:port``) once it answers ``/`` with 200
+    (``port``: a given one, e.g. to restart a server where its cookies point; default a free one)."""
+    port = port or free_port()
     proc = subprocess.Popen([sys.executable, str(Path(__file__).with_name("app_server.py")), str(port), *args],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     url = f"http://127.0.0.1:{port}"

@@ -8,7 +8,8 @@ page while the run is going on. The server warms its worker up at start.
 
 Options for the security tests: ``--stand-in`` (always the stand-in: no
 compilation), ``--no-warm`` (no warm-up job), ``--time-limit S`` (the
-wall-clock limit of a job). A run of exactly :data:`STUCK_RUN` seconds of
+wall-clock limit of a job); for the session tests ``--store DIR`` (the
+session store; default: a new temporary folder) and ``--workers N`` (default 1). A run of exactly :data:`STUCK_RUN` seconds of
 simulated time never ends, as a run stuck in compiled code would, until the
 server stops it.
 
@@ -21,6 +22,7 @@ this file as its main module, and the server's imports stay under the
 from __future__ import annotations
 
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -98,12 +100,15 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--stand-in", action="store_true")
     parser.add_argument("--no-warm", action="store_true")
     parser.add_argument("--time-limit", type=float, default=None)
+    parser.add_argument("--store", default=None)
+    parser.add_argument("--workers", type=int, default=1)
     args = parser.parse_args(argv)
     port = args.port
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))  # terminate: stop the worker processes too
     ok = jobs.simulation_available()[0] and not args.stand_in
-    queue = jobs.JobQueue(**({} if args.time_limit is None else {"time_limit": args.time_limit}))
-    app = create_app(simulate=paced_simulate, queue=queue, warm=not args.no_warm)
+    queue = jobs.JobQueue(workers=args.workers, **({} if args.time_limit is None else {"time_limit": args.time_limit}))
+    store = args.store or tempfile.mkdtemp(prefix="vdlab-test-store-")
+    app = create_app(simulate=paced_simulate, queue=queue, warm=not args.no_warm, port=port, store=store)
     print(f"serving on {port} ({'vdlab.simulate' if ok else 'stand-in simulation'})", flush=True)
     try:
         app.run(host="127.0.0.1", port=port, debug=False)

@@ -11,6 +11,7 @@ ids (``ALL`` outputs as lists of ids).
 
 from __future__ import annotations
 
+import http.cookiejar
 import json
 import urllib.error
 import urllib.request
@@ -62,28 +63,36 @@ def _key(cid) -> str:
 
 
 class DashClient:
-    """Callback requests to one app: ``base`` URL over HTTP, or ``flask_client`` in process."""
+    """Callback requests to one app: ``base`` URL over HTTP, or ``flask_client`` in process.
+
+    Like a browser, a client keeps the cookies the server sets (the session's), in ``cookies``."""
 
     def __init__(self, base: str | None = None, flask_client=None, timeout: float = 30.0, headers=None):
         self.base, self.flask, self.timeout = base, flask_client, timeout
         self.headers = dict(headers or {})
         self._deps = None
+        self.cookies = http.cookiejar.CookieJar()
+        self._opener = urllib.request.build_opener(urllib.request.HTTPCookieProcessor(self.cookies))
 
     # -- transport ----------------------------------------------------------------------
     def request(self, method: str, path: str, body: Any = None, headers=None) -> tuple[int, str]:
+        status, data = self.request_bytes(method, path, body, headers)
+        return status, data.decode()
+
+    def request_bytes(self, method: str, path: str, body: Any = None, headers=None) -> tuple[int, bytes]:
         data = None if body is None else (body if isinstance(body, bytes) else json.dumps(body).encode())
         head = {**self.headers, **(headers or {})}
         if data is not None:
             head.setdefault("Content-Type", "application/json")
         if self.flask is not None:
             response = self.flask.open(path, method=method, data=data, headers=head)
-            return response.status_code, response.get_data(as_text=True)
+            return response.status_code, response.get_data()
         req = urllib.request.Request(self.base.rstrip("/") + path, data=data, method=method, headers=head)
         try:
-            with urllib.request.urlopen(req, timeout=self.timeout) as r:
-                return r.status, r.read().decode()
+            with self._opener.open(req, timeout=self.timeout) as r:
+                return r.status, r.read()
         except urllib.error.HTTPError as exc:
-            return exc.code, exc.read().decode()
+            return exc.code, exc.read()
 
     def layout(self) -> dict:
         status, text = self.request("GET", "/_dash-layout")

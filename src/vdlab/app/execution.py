@@ -181,7 +181,9 @@ def register(app, queue: jobs.JobQueue, simulate_fn, sessions) -> None:
             name = label or f"{vehicle.name} / {specs.summary(maneuver)}"
             job = queue.submit(tasks.run_task, simulate_fn, session.vehicle_store, session.maneuver_spec, execution,
                                label=name, session=session.id,
-                               finish=lambda data: tasks.result_from_payload(data, vehicle, maneuver))
+                               finish=lambda data: tasks.result_from_payload(data, vehicle, maneuver),
+                               record={"vehicle": session.vehicle_store, "maneuver_spec": session.maneuver_spec,
+                                       "execution": execution})
         except InputError as exc:
             by_key: dict[str, list[str]] = {}
             rest = []
@@ -223,7 +225,7 @@ def register(app, queue: jobs.JobQueue, simulate_fn, sessions) -> None:
         if session is None:
             return common.note(UNKNOWN, "error"), no_update, True
         mine = queue.of_session(session.id)
-        summaries = [j.summary() for j in mine if j.kind == "run"]
+        summaries = queue.summaries(session.id, "run")
         finished = [{"id": j.id, "label": j.label} for j in mine if j.kind == "run" and j.status == jobs.DONE]
         busy = any(j.status in (jobs.QUEUED, jobs.RUNNING) for j in mine)
         return jobs_table(summaries), (finished if finished != (known or []) else no_update), not busy

@@ -134,16 +134,17 @@ def _tag(status: str):
     return html.Span(f"[{status}]", className=f"tag tag-{status}", title=STATUS_TAGS.get(status, ""))
 
 
-def _standard_row(v: dict) -> html.Div:
+def _standard_row(v: dict, saved: dict | None = None) -> html.Div:
     decl = v["decl"]
     key, unit = v["key"], decl.unit
     default = specs.standard_default_text(decl)
+    shown = _saved(saved, key, default)
     if unit in ("text", "bool"):
         options = list(v["choices"]) if unit == "text" else ["true", "false"]
-        field = dcc.Dropdown(id={"type": "man-value", "key": key}, options=options, value=default or None,
+        field = dcc.Dropdown(id={"type": "man-value", "key": key}, options=options, value=shown or None,
                              clearable=False, className="param-input param-choice")
     else:
-        field = dcc.Input(id={"type": "man-value", "key": key}, type="text", value=default, debounce=True,
+        field = dcc.Input(id={"type": "man-value", "key": key}, type="text", value=shown, debounce=True,
                           className="param-input", placeholder="derived by the test" if not default else default)
     shown_unit = common.display(unit, key)[0]
     about = [_tag(v["status"])]
@@ -174,7 +175,14 @@ def metrics_list(entry) -> html.Details | None:
                                      html.Tbody(rows)], className="help-table")], className="metric-list")
 
 
-def value_fields(name: str) -> list:
+def _saved(saved: dict | None, key: str, default):
+    """The text a session saved for a field (a reload shows the student's values), else the default."""
+    value = (saved or {}).get(key)
+    return value if isinstance(value, str) else default
+
+
+def value_fields(name: str, saved: dict | None = None) -> list:
+    """The fields of catalogue maneuver ``name``; ``saved``: the texts a session holds for them."""
     from vdlab.maneuvers import STATUS_TAGS
 
     found = specs.entry(name)
@@ -186,14 +194,15 @@ def value_fields(name: str) -> list:
         rows = [html.P([html.B(found.standard), " — ", found.description], className="muted"),
                 html.P(["tags: "] + [html.Span([_tag(s), f" {STATUS_TAGS.get(s, '')}  "]) for s in statuses],
                        className="tag-legend")]
-        rows += [_standard_row(v) for v in declared_values(found)]
+        rows += [_standard_row(v, saved) for v in declared_values(found)]
         listed = metrics_list(found)
         return rows + ([listed] if listed is not None else [])
     for v in declared_values(found):
         unit = v["unit"] if v["unit"] not in (None, "1", "gear") else ""
         rows.append(html.Div([
             html.Label(v["key"], className="param-label", title=v["description"]),
-            dcc.Input(id={"type": "man-value", "key": v["key"]}, type="text", value=_text(v["default"]),
+            dcc.Input(id={"type": "man-value", "key": v["key"]}, type="text",
+                      value=_saved(saved, v["key"], _text(v["default"])),
                       debounce=True, className="param-input", placeholder=_text(v["default"])),
             html.Span(unit, className="param-unit"),
             html.Span("?", className="help-icon", title=v["description"]),
@@ -208,7 +217,7 @@ def _unit_help(shown: str) -> str:
             "a plain number (a fraction: 0.5 or 50 %)")
 
 
-def custom_keys(channel: str, kind: str | None) -> list:
+def custom_keys(channel: str, kind: str | None, saved: dict | None = None) -> list:
     if kind not in specs.custom_signal_types():
         return []
     out = []
@@ -218,7 +227,8 @@ def custom_keys(channel: str, kind: str | None) -> list:
         out.append(html.Div([
             html.Label(key.name, className="param-label", title=key.doc),
             dcc.Input(id={"type": "sig-key", "channel": channel, "key": key.name}, type="text", debounce=True,
-                      className="param-input", placeholder=("required" if key.required else "optional")),
+                      className="param-input", placeholder=("required" if key.required else "optional"),
+                      value=_saved(saved, key.name, None)),
             html.Span(shown, className="param-unit"),
             html.Span("?", className="help-icon", title=f"{key.doc}{listed}; {_unit_help(shown)}"),
             html.Span(key.doc, className="param-typical"),
@@ -228,8 +238,12 @@ def custom_keys(channel: str, kind: str | None) -> list:
     return out
 
 
-def custom_form() -> html.Div:
+def custom_form(saved: dict | None = None) -> html.Div:
+    """The custom open-loop form; ``saved``: a session's custom spec (its head and signal types)."""
     from vdlab.maneuvers.open_loop import INPUT_CHANNELS, MANEUVER_KEYS
+
+    head_saved = (saved or {}).get("head") if isinstance((saved or {}).get("head"), dict) else None
+    types = {c: v.get("type") for c, v in ((saved or {}).get("channels") or {}).items() if isinstance(v, dict)}
 
     head = []
     for key, (unit, doc) in MANEUVER_KEYS.items():
@@ -239,7 +253,8 @@ def custom_form() -> html.Div:
         head.append(html.Div([
             html.Label(key, className="param-label", title=doc),
             dcc.Input(id={"type": "man-head", "key": key}, type="text", debounce=True, className="param-input",
-                      value="10" if key == "duration" else ("80" if key == "initial_speed" else "")),
+                      value=_saved(head_saved, key, "10" if key == "duration" else
+                                   ("80" if key == "initial_speed" else ""))),
             html.Span(shown, className="param-unit"),
             html.Span("?", className="help-icon", title=f"{doc}; {_unit_help(shown)}" if shown else doc),
             html.Span(doc, className="param-typical"),
@@ -250,16 +265,21 @@ def custom_form() -> html.Div:
     for channel in INPUT_CHANNELS:
         channels.append(html.Div([
             html.H4([channel.name, html.Span(f" — {channel.description}", className="group-doc")]),
-            dcc.Dropdown(id={"type": "sig-type", "channel": channel.name}, options=kinds, value="none",
+            dcc.Dropdown(id={"type": "sig-type", "channel": channel.name}, options=kinds,
+                         value=types.get(channel.name) if types.get(channel.name) in kinds else "none",
                          clearable=False, style={"width": "200px"}),
             html.Div(id={"type": "sig-keys", "channel": channel.name}),
         ], className="signal-block"))
     return html.Div([html.Div(head), *channels])
 
 
-def layout() -> html.Div:
+def layout(spec: dict | None = None) -> html.Div:
+    """The screen, showing the session's maneuver ``spec`` (a reload keeps the student's maneuver)."""
     names = [e.name for e in catalogue()]
-    name = default_name()
+    spec = spec if isinstance(spec, dict) else {}
+    custom = spec.get("mode") == "custom"
+    name = CUSTOM if custom else spec.get("name") if spec.get("name") in names else default_name()
+    saved = spec.get("values") if not custom and isinstance(spec.get("values"), dict) else None
     return html.Div([
         html.Div([
             html.Label("Maneuver", htmlFor="maneuver-name"),
@@ -267,8 +287,10 @@ def layout() -> html.Div:
                          style={"width": "300px"}),
             common.docs_link("maneuvers.md", "maneuvers in the manual"),
         ], className="toolbar"),
-        html.Div(value_fields(name), id="maneuver-values"),
-        html.Div(custom_form(), id="maneuver-custom", style={"display": "none"}),
+        html.Div(value_fields(name, saved) if not custom else [], id="maneuver-values",
+                 style={"display": "none"} if custom else {}),
+        html.Div(custom_form(spec if custom else None), id="maneuver-custom",
+                 style={} if custom else {"display": "none"}),
         html.Div(id="maneuver-summary", className="status"),
         html.Div(id="maneuver-errors", className="general-errors"),
         dcc.Graph(id="maneuver-preview", config={"displaylogo": False}),
@@ -283,19 +305,29 @@ def register(app, sessions) -> None:
         Output("maneuver-values", "style"),
         Output("maneuver-custom", "style"),
         Input("maneuver-name", "value"),
+        State("session-id", "data"),
     )
-    def pick(name):
+    def pick(name, session_id):
         if name == CUSTOM:
             return [], {"display": "none"}, {}
-        return value_fields(name) if isinstance(name, str) else [], {}, {"display": "none"}
+        session = sessions.get(session_id)
+        spec = session.maneuver_spec if session is not None and isinstance(session.maneuver_spec, dict) else {}
+        saved = spec.get("values") if spec.get("mode") == "catalogue" and spec.get("name") == name else None
+        return value_fields(name, saved if isinstance(saved, dict) else None) if isinstance(name, str) else [], \
+            {}, {"display": "none"}
 
     @app.callback(
         Output({"type": "sig-keys", "channel": MATCH}, "children"),
         Input({"type": "sig-type", "channel": MATCH}, "value"),
         State({"type": "sig-type", "channel": MATCH}, "id"),
+        State("session-id", "data"),
     )
-    def keys(kind, sid):
-        return custom_keys(sid["channel"], kind)
+    def keys(kind, sid, session_id):
+        session = sessions.get(session_id)
+        spec = session.maneuver_spec if session is not None and isinstance(session.maneuver_spec, dict) else {}
+        saved = (spec.get("channels") or {}).get(sid["channel"]) if spec.get("mode") == "custom" else None
+        return custom_keys(sid["channel"], kind, saved if isinstance(saved, dict) and saved.get("type") == kind
+                           else None)
 
     @app.callback(
         Output("maneuver-store", "data"),

@@ -1,7 +1,7 @@
 """The run worker: a queue of independent simulation jobs served by a process pool.
 
 Runs go to worker *processes* (``concurrent.futures.ProcessPoolExecutor``,
-``spawn`` context, one or two workers), so that compiling and running the
+``spawn`` context, one per core by default), so that compiling and running the
 vehicle loop never holds the web server's GIL. What crosses the process
 boundary is plain data: a task is a module-level function with picklable
 arguments (the tab's vehicle as TOML text, its maneuver spec, the execution
@@ -21,15 +21,25 @@ a fresh pool is started and the jobs that had not started are run there.
 each is rerun once, and fails when it breaks a pool again.) Finished jobs
 and their results live in the server and are not touched.
 
-The queue is shared by every browser tab of the app; each job belongs to the
-session that submitted it. Finished jobs are kept in memory, per session (the
+The queue is shared by every session of the app; each job belongs to the
+session that submitted it, and a free worker takes the next job of the session
+served least recently (round robin), so that one student's long run or many
+runs never hold back another's first. Finished jobs are kept in memory, per session (the
 newest :data:`~vdlab.app.limits.KEEP_PER_SESSION` of each, within
 :data:`~vdlab.app.limits.RESULT_BYTES_PER_SESSION`), so that their channels can
 be plotted, compared and downloaded. Jobs waiting or running are bounded per
 session and in all; a job can be cancelled, and one over the wall-clock limit
 is stopped (:meth:`JobQueue.cancel`). :meth:`JobQueue.warm` submits a tiny run
 at server start, so the worker compiles (or loads) the run loop before the
-first run of a user.
+first run of a user. A worker's first job says what it waits for: the worker
+reports whether the compiled run loop was on disk (:func:`vdlab.app.tasks.model_cached`),
+and until its first progress the job reads "compiling the model (first run
+only)" or "loading the compiled model"; jobs waiting behind a compiling worker say so.
+
+Hooks for the session store: ``on_finish(job, value)`` is called for each
+finished job with what its worker sent, ``on_forget(ids)`` with the finished
+jobs a session no longer keeps; :meth:`JobQueue.adopt` takes finished jobs read
+back from the store, and job numbers go on from ``numbers``.
 """
 
 from __future__ import annotations
@@ -77,13 +87,31 @@ class Job:
     worker: int | None = None  # pid of the worker process that ran it
     generation: int = 0  # the pool generation it was sent to
     breaks: int = 0  # pools it was running in when they broke
+    record: dict | None = None  # plain data of what produced it (vehicle, maneuver spec, execution), for the store
+    stage: str | None = None  # COMPILING or LOADING: what its worker does before the first progress
 
-    def summary(self) -> dict:
-        """What the page shows about the job (plain JSON values)."""
+    def summary(self, waiting_on: "Job | None" = None) -> dict:
+        """What the page shows about the job (plain JSON values); ``waiting_on``: a job whose worker compiles."""
+        message = files.scrub(self.message)
+        if self.status == RUNNING and self.stage is not None and self.progress == 0.0:
+            message = stage_text(self.stage, time.time() - (self.started or time.time()))
+        elif self.status == QUEUED and waiting_on is not None:
+            message = "waiting: " + stage_text(waiting_on.stage, time.time() - (waiting_on.started or time.time()))
         return {"id": self.id, "label": self.label, "kind": self.kind, "status": self.status,
-                "progress": round(self.progress, 4), "message": files.scrub(self.message),
+                "progress": round(self.progress, 4), "message": message,
                 "elapsed": round((self.finished or time.time()) - (self.started or time.time()), 2)
                 if self.started else None}
+
+
+COMPILING, LOADING = "compiling", "loading"
+
+
+def stage_text(stage: str, elapsed: float) -> str:
+    """What a job says while its worker compiles or loads the run loop, ``elapsed`` seconds in."""
+    if stage == COMPILING:
+        return (f"compiling the model (first run only): {elapsed:.0f} s of about "
+                f"{limits.COMPILE_ESTIMATE_S:.0f} s on a 2-core laptop")
+    return f"loading the compiled model into a fresh worker: {elapsed:.0f} s"
 
 
 @dataclass
@@ -96,6 +124,7 @@ class _Task:
 # -- the worker side ----------------------------------------------------------------
 
 _messages = None  # the progress queue of this worker's pool generation
+_ready = False  # whether this worker has finished a job (the run loop is compiled or loaded in it)
 
 
 def _watch_parent(parent: int) -> None:  # pragma: no cover - runs in the worker
@@ -134,9 +163,16 @@ def _call(job_id: str, fn: Callable, args: tuple):
             last[0] = now
             send("progress", min(max(float(fraction), 0.0), 1.0))
 
+    global _ready
+    if not _ready:  # looked up before the job's clock starts (it imports the compiler)
+        from vdlab.app.tasks import model_cached
+
+        send("stage", LOADING if model_cached() else COMPILING)
     send("start", (os.getpid(), time.time()))
     try:
-        return "ok", fn(report, *args)
+        value = fn(report, *args)
+        _ready = True
+        return "ok", value
     except InputError as exc:
         return "failed", str(exc)
     except Exception as exc:  # a failed run must not take the worker or other runs with it
@@ -168,13 +204,18 @@ class JobQueue:
     replaced, and the other running job, if any, starts again).
     """
 
-    def __init__(self, workers: int = 1, context: str = CONTEXT, time_limit: float = limits.JOB_TIME_LIMIT_S,
+    def __init__(self, workers: int | None = None, context: str = CONTEXT,
+                 time_limit: float = limits.JOB_TIME_LIMIT_S,
                  max_active: int = limits.MAX_ACTIVE, max_active_per_session: int = limits.MAX_ACTIVE_PER_SESSION,
                  keep_per_session: int = limits.KEEP_PER_SESSION,
-                 bytes_per_session: int = limits.RESULT_BYTES_PER_SESSION):
-        if not 1 <= int(workers) <= 4:
-            raise ValueError(f"got {workers!r} workers, expected 1 to 4")
+                 bytes_per_session: int = limits.RESULT_BYTES_PER_SESSION, numbers: dict[str, int] | None = None,
+                 on_finish: Callable[[Job, Any], Any] | None = None,
+                 on_forget: Callable[[list[str]], Any] | None = None):
+        workers = limits.default_workers() if workers is None else workers
+        if not 1 <= int(workers) <= limits.MAX_WORKERS:
+            raise ValueError(f"got {workers!r} workers, expected 1 to {limits.MAX_WORKERS}")
         self.workers = int(workers)
+        self.on_finish, self.on_forget = on_finish, on_forget
         self.time_limit = float(time_limit)
         self.max_active, self.max_active_per_session = int(max_active), int(max_active_per_session)
         self.keep_per_session, self.bytes_per_session = int(keep_per_session), int(bytes_per_session)
@@ -189,7 +230,10 @@ class JobQueue:
         self._sent: dict[str, Job] = {}  # handed to the pool of the current generation (at most `workers`)
         self._ended: set[int] = set()  # generations whose pool broke because the server ended a worker
         self._lock = threading.RLock()
-        self._ids: dict[str, itertools.count] = {}  # one numbering per kind (run-1, sweep-1, warmup-1)
+        self._ids: dict[str, itertools.count] = {  # one numbering per kind (run-1, sweep-1, warmup-1)
+            kind: itertools.count(int(last) + 1) for kind, last in (numbers or {}).items()}
+        self._served: dict[str, int] = {}  # the turn at which each session last had a job handed out
+        self._turns = itertools.count()
         self._closed = False
         self._syncs: dict[int, threading.Event] = {}
         self._sync_ids = itertools.count(1)
@@ -199,7 +243,7 @@ class JobQueue:
 
     # -- submitting -------------------------------------------------------------------
     def submit(self, fn: Callable, *args, label: str, session: str, kind: str = "run",
-               finish: Callable[[Any], Any] | None = None) -> Job:
+               finish: Callable[[Any], Any] | None = None, record: dict | None = None) -> Job:
         """Queue ``fn(report, *args)`` in a worker process; returns the job at once.
 
         Raises :class:`~vdlab.errors.InputError` when the session or the queue has
@@ -209,13 +253,34 @@ class JobQueue:
             if self._closed:
                 raise RuntimeError("the job queue is shut down")
             self._admit(session)
-            job = Job(id=f"{kind}-{next(self._ids.setdefault(kind, itertools.count(1)))}", label=label,
-                      session=session, kind=kind)
+            job = Job(id=self.new_id(kind), label=label, session=session, kind=kind, record=record)
             self._jobs[job.id] = job
             self._tasks[job.id] = _Task(fn, tuple(args), finish)
             self._waiting.append(job)
             self._pump()
         return job
+
+    def number_from(self, numbers: dict[str, int]) -> None:
+        """Go on numbering each kind of job after ``numbers[kind]`` (the store's last), never going back."""
+        with self._lock:
+            for kind, last in numbers.items():
+                ahead = next(self._ids.setdefault(kind, itertools.count(1)))
+                self._ids[kind] = itertools.count(max(ahead, int(last) + 1))
+
+    def new_id(self, kind: str) -> str:
+        """The next id of a job of ``kind`` (``run-12``): unique in this queue and, with ``numbers``, the store."""
+        with self._lock:
+            return f"{kind}-{next(self._ids.setdefault(kind, itertools.count(1)))}"
+
+    def adopt(self, session: str, finished: list[Job]) -> None:
+        """Take finished jobs of ``session`` read back from the store or a file (oldest first)."""
+        with self._lock:
+            for job in finished:
+                if job.status not in (DONE, FAILED) or job.id in self._jobs:
+                    continue
+                job.session = session
+                self._jobs[job.id] = job
+            self._trim(session)
 
     def _admit(self, session: str) -> None:
         from vdlab.errors import InputError, Problem
@@ -247,9 +312,21 @@ class JobQueue:
     def _pump(self) -> None:
         """Hand waiting jobs to the pool while a worker is free (called with the lock held)."""
         while self._waiting and len(self._sent) < self.workers and not self._closed:
-            job = self._waiting.popleft()
+            job = self._next_waiting()
             if job.status == QUEUED:
                 self._send(job)
+
+    def _next_waiting(self) -> Job:
+        """Take the first waiting job of the session served least recently (round robin between sessions;
+        a session's own jobs keep their order)."""
+        best, best_turn = None, None
+        for job in self._waiting:
+            turn = self._served.get(job.session, -1)
+            if best is None or turn < best_turn:
+                best, best_turn = job, turn
+        self._waiting.remove(best)
+        self._served[best.session] = next(self._turns)
+        return best
 
     def _send(self, job: Job) -> None:
         fresh = self._pool is None
@@ -309,13 +386,15 @@ class JobQueue:
                 self._end(job, f"stopped after {self.time_limit:g} s: the wall-clock limit of a job in this app")
 
     def drop_session(self, session: str) -> None:
-        """Stop the jobs of a session and forget its results (a closed tab)."""
+        """Stop the jobs of a session and forget its results in memory (a session set aside: the store keeps
+        its finished runs)."""
         for job in self.of_session(session):
             self._end(job, "the tab was closed")
         with self._lock:
             for job in [j for j in self._jobs.values() if j.session == session]:
                 self._jobs.pop(job.id, None)
                 self._tasks.pop(job.id, None)
+            self._served.pop(session, None)
 
     # -- what comes back ----------------------------------------------------------------
     def _listen(self, messages, generation: int, stop: threading.Event) -> None:
@@ -348,8 +427,12 @@ class JobQueue:
                 return
             if what == "start":
                 job.status, (job.worker, job.started) = RUNNING, value
+            elif what == "stage":
+                job.stage = value
             elif what == "progress":
                 job.status, job.progress = RUNNING, value
+                if value > 0.0:
+                    job.stage = None
             elif what == "note":
                 job.message = value
 
@@ -388,18 +471,28 @@ class JobQueue:
         with self._lock:
             if job.status in (DONE, FAILED):
                 return  # ended while its result was being rebuilt
-            job.result, job.status, job.progress = result, DONE, 1.0
+            job.result, job.status, job.progress, job.stage = result, DONE, 1.0, None
             job.message = "; ".join(parts + list(notes or []))
             job.finished = time.time()
             self._tasks.pop(job.id, None)
+        self._finished(job, value)
+
+    def _finished(self, job: Job, value) -> None:
+        """Tell the store of a finished job, then trim its session (outside the lock: the store writes a file)."""
+        if self.on_finish is not None:
+            try:
+                self.on_finish(job, value)
+            except Exception:  # a store that fails must not take the result with it
+                traceback.print_exc()
+        with self._lock:
             self._trim(job.session)
 
     def _fail(self, job: Job, reason: str) -> None:
         with self._lock:
-            job.status, job.message, job.result = FAILED, str(reason), None
+            job.status, job.message, job.result, job.stage = FAILED, str(reason), None, None
             job.finished = time.time()
             self._tasks.pop(job.id, None)
-            self._trim(job.session)
+        self._finished(job, None)
 
     def _replace(self, generation: int) -> None:
         """The pool ``generation`` broke: fail the job that broke it, start a fresh pool, resend the others.
@@ -454,11 +547,26 @@ class JobQueue:
         """Keep the newest finished jobs of ``session`` within its count and bytes (other sessions untouched)."""
         finished = [j for j in self._jobs.values() if j.session == session and j.status in (DONE, FAILED)]
         count = size = 0
+        dropped = []
         for job in reversed(finished):  # newest first; the newest is always kept
             size += _result_bytes(job.result)
             count += 1
             if count > 1 and (count > self.keep_per_session or size > self.bytes_per_session):
                 self._jobs.pop(job.id, None)
+                dropped.append(job.id)
+        if dropped and self.on_forget is not None:
+            self.on_forget(dropped)
+
+    def compiling(self) -> Job | None:
+        """A job whose worker is compiling the run loop now (what the jobs waiting behind it wait for)."""
+        with self._lock:
+            return next((j for j in self._sent.values() if j.status == RUNNING and j.stage == COMPILING), None)
+
+    def summaries(self, session: str, kind: str | None = None) -> list[dict]:
+        """What the page shows of the jobs of ``session``: the jobs waiting behind a compile say so."""
+        busy = self.compiling()
+        blocked = busy is not None and len(self._sent) >= self.workers
+        return [j.summary(waiting_on=busy if blocked else None) for j in self.of_session(session, kind)]
 
     def get(self, job_id: str, session: str | None = None) -> Job | None:
         job = self._jobs.get(job_id) if isinstance(job_id, str) else None

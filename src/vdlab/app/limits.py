@@ -48,7 +48,8 @@ MAX_STEPS = 1_000_000
 
 # -- the queue, the results and the tabs ----------------------------------------------
 MAX_ACTIVE_PER_SESSION = 3  # jobs waiting or running of one tab
-MAX_ACTIVE = 12  # jobs waiting or running in all: a few minutes of work for one or two workers
+MAX_ACTIVE = 96  # jobs waiting or running in all: a lab of 30-40 students with two or three runs each (a waiting
+# job is a few kB of plain data; the round robin of the queue keeps a long one from holding back the others)
 KEEP_PER_SESSION = 10  # finished jobs kept per tab, for plotting and download (newest first)
 RESULT_BYTES_PER_SESSION = 32 * 2**20  # their channel arrays: one run of MAX_OUTPUT_ROWS fits
 MAX_SESSIONS = 64  # open tabs; with the bytes above, at most 2 GiB of kept results in all
@@ -160,3 +161,23 @@ def check_request(body: Any) -> str | None:
         elif isinstance(item, list):
             stack.extend((value, depth + 1, MAX_VALUE_CHARS) for value in item)
     return None
+
+# -- the workers, the session store and its files --------------------------------------
+MAX_WORKERS = 16  # simulation worker processes (each holds the compiled model: ~0.4 GB)
+STORE_MAX_BYTES = 2 * 2**30  # channel arrays kept on disk by all sessions (uncompressed size; the file is smaller)
+STORE_MAX_SESSIONS = 5_000  # sessions kept on disk; the one unseen longest goes first (with its runs)
+STORE_KEEP_DAYS = 60.0  # a session unseen this long is deleted (a term and a half of a weekly lab)
+MAX_SESSION_FILE_BYTES = 48 * 2**20  # an exported session: its runs' arrays (at most 32 MB) compress well
+MAX_SESSION_JSON_BYTES = 4 * 2**20  # its session.json: vehicles as TOML, maneuver specs, metrics
+COMPILE_ESTIMATE_S = 70.0  # s: a cold compile of the run loop on a 2-core laptop (67-90 s measured)
+
+
+def default_workers() -> int:
+    """One simulation worker per core this process may use (at most :data:`MAX_WORKERS`)."""
+    import os
+
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # not on Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, MAX_WORKERS))

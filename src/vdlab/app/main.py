@@ -1,11 +1,14 @@
 """The vdlab web app: a thin Dash layer over the Python API.
 
 ``create_app()`` builds the Dash application (one tab per screen);
-``serve(host, port)`` runs it. Per-tab state lives on the server, in the
-session a page load opens (:mod:`vdlab.app.sessions`: the vehicle, the
-maneuver); the page holds the session id and revision numbers only. The job
-queue is shared; its jobs are independent and run in worker processes
-(:mod:`vdlab.app.jobs`).
+``serve(host, port)`` runs it. Each browser's work lives on the server, in the
+session its cookie names (:mod:`vdlab.app.sessions`: the vehicle, the
+maneuver; the runs in the job queue), and with a store
+(:mod:`vdlab.app.store`, what ``serve`` always has) on disk across reloads
+and restarts; the page holds the session's key and revision numbers only. The
+job queue is shared and fair between sessions; its jobs run in worker
+processes (:mod:`vdlab.app.jobs`). A session is exported and imported as one
+file (:mod:`vdlab.app.session_routes`).
 
 Every callback request is bounded before Dash reads it
 (:func:`vdlab.app.limits.check_request`), and an exception that a callback
@@ -27,8 +30,8 @@ from dash import dcc, html
 
 import vdlab
 from vdlab.app import access, common, execution, help as help_screen, input_signals, jobs, limits, outputs, \
-    sensitivity, sessions as tab_sessions, theory, vehicle_data
-from vdlab.errors import InputError
+    session_routes, sensitivity, sessions as tab_sessions, theory, vehicle_data
+from vdlab.errors import InputError, Problem
 
 log = logging.getLogger(__name__)
 
@@ -87,14 +90,15 @@ SCREENS = (
 
 
 def _layout(sessions: tab_sessions.Sessions):
-    """The page of one browser tab: built per page load, with a new server session and the default vehicle."""
-    session = sessions.open()
+    """The page of one browser tab: the session of the browser's cookie, else a new one with the default vehicle."""
+    session = sessions.for_page()
     if session is None:
         return html.Div([html.H1("vdlab"), common.note(
-            f"The app has {len(sessions)} tabs open, as many as it keeps, all in use within the last "
-            f"{limits.SESSION_IDLE_S / 60:g} minutes: close a tab, or try again later.", "error", id="app-full")])
+            f"The app holds {len(sessions)} sessions, as many as it keeps, all in use within the last "
+            f"{limits.SESSION_IDLE_S / 60:g} minutes: try again later.", "error", id="app-full")])
+    notice = session.take_notice()
     bodies = {
-        "vehicle": vehicle_data.layout(session.vehicle), "signals": input_signals.layout(),
+        "vehicle": vehicle_data.layout(session.vehicle), "signals": input_signals.layout(session.maneuver_spec),
         "execution": execution.layout(), "outputs": outputs.layout(), "theory": theory.layout(),
         "sensitivity": sensitivity.layout(), "help": help_screen.layout(),
     }
@@ -104,7 +108,10 @@ def _layout(sessions: tab_sessions.Sessions):
         dcc.Store(id="maneuver-store"),
         dcc.Store(id="runs-store", data=[]),
         dcc.Interval(id="jobs-poll", interval=500, disabled=False),
-        html.H1(["vdlab ", html.Span(f"vehicle dynamics laboratory {vdlab.__version__}", className="muted")]),
+        html.Div([html.H1(["vdlab ", html.Span(f"vehicle dynamics laboratory {vdlab.__version__}",
+                                               className="muted")]), session_routes.controls()],
+                 className="toolbar header"),
+        html.Div(common.note(notice, "info", id="session-notice") if notice else None, id="session-message"),
         html.Div(id="app-error"),
         dcc.Tabs(id="screens", value="vehicle", children=[
             dcc.Tab(label=title, value=key, id=f"tab-{key}", children=html.Div(bodies[key], id=f"screen-{key}"))
@@ -149,30 +156,38 @@ def _guard_requests(server) -> None:
         return f"413: {why}", 413, {"Content-Type": "text/plain; charset=utf-8"}
 
 
-def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = None, workers: int = 1,
+def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = None, workers: int | None = None,
                warm: bool = False, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, token: str | None = None,
-               allowed_hosts: Iterable[str] = ()) -> dash.Dash:
+               allowed_hosts: Iterable[str] = (), store=None) -> dash.Dash:
     """The Dash app.
 
     ``simulate`` replaces ``vdlab.simulate`` (same signature) for the runs of
     open- and closed-loop maneuvers; it is called in the worker process, so it
     must be a module-level function (it is pickled by reference). ``queue`` is
-    the job queue (default: one of ``workers`` processes, started on the first
-    job); ``warm`` queues the warm-up run at once, so that the worker compiles
-    the run loop while the first page loads. ``host`` and ``allowed_hosts``
-    are the names requests may give in their ``Host`` header; ``token``, when
-    given, is required of every request (:mod:`vdlab.app.access`).
+    the job queue (default: one of ``workers`` processes, one per core when
+    None, started on the first job); ``warm`` queues the warm-up run at once,
+    so that the worker compiles the run loop while the first page loads.
+    ``host`` and ``allowed_hosts`` are the names requests may give in their
+    ``Host`` header; ``token``, when given, is required of every request
+    (:mod:`vdlab.app.access`). ``store`` (a :class:`~vdlab.app.store.SessionStore`
+    or a folder) keeps the sessions and their runs on disk; None keeps them in
+    memory only.
     """
     app = dash.Dash(__name__, title="vdlab", suppress_callback_exceptions=True, update_title=None,
                     on_error=_on_error)
     app.index_string = app.index_string.replace("</head>", f"<style>{CSS}</style></head>")
+    store = session_routes.open_store(store)
     queue = queue or jobs.JobQueue(workers=workers)
+    sessions = tab_sessions.Sessions(on_close=queue.drop_session, store=store,
+                                     cookie=tab_sessions.cookie_name(port))
+    session_routes.connect(queue, sessions)
     if warm:
         queue.warm()
-    sessions = tab_sessions.Sessions(on_close=queue.drop_session)
     app.server.config["MAX_CONTENT_LENGTH"] = limits.MAX_REQUEST_BYTES
     access.install(app.server, host, port, token, allowed_hosts)
     _guard_requests(app.server)
+    tab_sessions.install_cookie(app.server, sessions)
+    session_routes.install(app, queue, sessions)
     app.layout = lambda: _layout(sessions)
     app.vdlab_queue, app.vdlab_sessions = queue, sessions  # for the screens, scripts and tests
     vehicle_data.register(app, sessions)
@@ -211,24 +226,66 @@ def start_message(host: str, port: int, token: str | None) -> str:
     return text
 
 
-def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, debug: bool = False, workers: int = 1,
-          token: str | None = None, allowed_hosts: Iterable[str] = ()) -> None:
+def port_problem(host: str, port: int) -> Problem | None:
+    """Why the app cannot listen on ``host:port`` (taken, or not an address of this machine), naming a free
+    port nearby; None when it can."""
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the server binds: TIME_WAIT is no conflict
+        try:
+            probe.bind((host, port))
+            return None
+        except OSError as exc:
+            why = exc.strerror or str(exc)
+    free = next((p for p in range(port + 1, min(port + 100, 65536)) if _bindable(family, host, p)), None)
+    hint = f"port {free} is free: vdlab app --port {free}" if free else "give a free one with --port"
+    return Problem("port", f"cannot listen on {host}:{port} ({why}: another program, or another vdlab app, "
+                   f"listens there); {hint}", port)
+
+
+def _bindable(family, host: str, port: int) -> bool:
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            probe.bind((host, port))
+            return True
+        except OSError:
+            return False
+
+
+def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, debug: bool = False, workers: int | None = None,
+          token: str | None = None, allowed_hosts: Iterable[str] = (), store=None) -> None:
     """Run the app until interrupted; prints the address. The worker warms up while the server starts.
 
     Bound to loopback (the default), the app needs no token; bound to any
     other address it requires ``token``, or one it makes and prints in the
     address (``http://host:port/?token=...``). ``allowed_hosts`` adds names the
     server answers to besides the bound one (e.g. the machine's DNS name).
+    ``store`` is the folder of the session store (default:
+    :func:`vdlab.app.store.default_folder`); ``workers`` the simulation
+    processes (default: one per core). A port already taken is an
+    :class:`InputError` that names a free one, before anything is printed.
     """
     import signal
     import sys
     import threading
 
+    from vdlab.app.store import SessionStore, default_folder
+
     token = access.token_for(host, token)
+    taken = port_problem(host, port)
+    if taken is not None:
+        raise InputError([taken])
+    try:
+        opened = SessionStore(store if store is not None else default_folder())
+    except OSError as exc:
+        raise InputError([Problem("store", str(exc))]) from None
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))  # stop the worker processes on terminate too
-    app = create_app(workers=workers, warm=True, host=host, port=port, token=token, allowed_hosts=allowed_hosts)
+    app = create_app(workers=workers, warm=True, host=host, port=port, token=token, allowed_hosts=allowed_hosts,
+                     store=opened)
     print(start_message(host, port, token), flush=True)
+    print(f"  sessions are kept in {opened.path}", flush=True)
     try:
         app.run(host=host, port=port, debug=debug)
     finally:

@@ -1,17 +1,26 @@
-"""What each browser tab holds, kept by the server: its vehicle and its maneuver.
+"""What each student's browser holds, kept by the server: the vehicle, the maneuver and (in the job queue) the runs.
 
-A page load opens a session with a random id (:func:`secrets.token_urlsafe`,
-128 bits) and the default vehicle. The page keeps only that id and, in its
-stores, revision numbers that tell the screens to redraw; every callback
-takes the vehicle and the maneuver from the server's session, never from the
-client, so a forged request can neither name a file nor another tab's data.
-An unknown id (forged, or closed) gets a message asking to reload the page.
+A session belongs to a browser, not to a page load: the first page load makes
+a random secret (:func:`secrets.token_urlsafe`, 128 bits) and sets it as an
+HttpOnly, SameSite=Strict cookie (:func:`install_cookie`); a reload, a second
+tab or a restarted server finds the same session by that cookie. The server
+keys the session by the SHA-256 of the secret (:func:`vdlab.app.store.session_key`);
+that key is what the page's ``session-id`` store holds, so a script in the
+page never sees the cookie. Every callback takes the vehicle and the maneuver
+from the server's session, never from the client, and in a request the
+session named by the page must be the one of the request's cookie: a forged
+request can name neither a file nor another browser's data. An unknown session
+gets a message asking to reload the page.
 
-At most :data:`~vdlab.app.limits.MAX_SESSIONS` tabs are open at once; a new
-tab closes the one unseen for longest when that one has been idle for
-:data:`~vdlab.app.limits.SESSION_IDLE_S`, and is refused otherwise, so that a
-flood of page loads never closes a tab in use (its jobs and results go with
-it).
+With a :class:`~vdlab.app.store.SessionStore` each change is written to disk,
+and a session not in memory is read back from it, through the same checks as
+an upload (:mod:`vdlab.app.session_file`); without one (tests, scripts) sessions
+live in memory only.
+
+At most :data:`~vdlab.app.limits.MAX_SESSIONS` sessions are held in memory; a
+new one sets aside the one unseen for longest when that one has been idle for
+:data:`~vdlab.app.limits.SESSION_IDLE_S` (its work stays in the store), and is
+refused otherwise, so that a flood of page loads never sets aside a session in use.
 """
 
 from __future__ import annotations
@@ -24,15 +33,22 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from vdlab.app import files, limits
+from vdlab.app.store import session_key
 from vdlab.errors import InputError, Problem
 
-UNKNOWN = ("this page's session is not known to the server (the server was restarted, or the tab was closed "
-           "to make room after being unseen for a while): reload the page")
+UNKNOWN = ("this page's session is not known to the server (its cookie is missing or belongs to another "
+           "session, or the session was deleted after weeks unseen): reload the page")
+COOKIE = "vdlab-session"
+
+
+def cookie_name(port: int) -> str:
+    """The session cookie of the server on ``port`` (cookies are shared by every port of a host)."""
+    return f"{COOKIE}-{int(port)}"
 
 
 @dataclass
 class Session:
-    """One tab: its vehicle (files from the library only) and maneuver, as the server checked them."""
+    """One browser's work: its vehicle (files from the library only) and maneuver, as the server checked them."""
 
     id: str
     vehicle: Any = None
@@ -42,9 +58,12 @@ class Session:
     maneuver_spec: dict | None = None
     revision: int = 0
     seen: float = field(default_factory=time.monotonic)
+    notice: str | None = None  # a message for the next page load (an import, a state that could not be read)
+    secret: str = field(default="", repr=False)  # the cookie's secret, set when this server made the session
+    save: Callable[["Session"], Any] | None = field(default=None, repr=False, compare=False)
 
     def set_vehicle(self, vehicle, origin: str | None = None, edited: bool = False) -> dict:
-        """Make ``vehicle`` this tab's vehicle; returns what the page's ``vehicle-store`` holds."""
+        """Make ``vehicle`` this session's vehicle; returns what the page's ``vehicle-store`` holds."""
         from vdlab.app import specs
 
         if origin is not None:
@@ -53,61 +72,130 @@ class Session:
         vehicle = files.check_vehicle(dataclasses.replace(vehicle, source=label), source=label)
         self.vehicle, self.vehicle_store = vehicle, specs.vehicle_store(vehicle)
         self.revision += 1
+        self._saved()
         return self.page_store()
 
     def set_maneuver(self, spec: dict, maneuver) -> dict:
-        """Make the checked ``spec`` (and the maneuver built from it) this tab's maneuver."""
+        """Make the checked ``spec`` (and the maneuver built from it) this session's maneuver."""
+        changed = spec != self.maneuver_spec
         self.maneuver_spec, self.maneuver = spec, maneuver
         self.revision += 1
+        if changed:
+            self._saved()
         return {"revision": self.revision}
 
     def page_store(self) -> dict:
         return {"revision": self.revision, "name": getattr(self.vehicle, "name", "")}
 
+    def state(self) -> dict:
+        """What the store keeps of this session: plain data the server checked."""
+        return {"origin": self.origin, "vehicle": dict(self.vehicle_store), "maneuver_spec": self.maneuver_spec}
+
+    def take_notice(self) -> str | None:
+        notice, self.notice = self.notice, None
+        return notice
+
+    def _saved(self) -> None:
+        if self.save is not None:
+            self.save(self)
+
 
 class Sessions:
-    """The open tabs of one app. ``on_close(id)`` is called for each tab closed to make room."""
+    """The sessions of one app.
+
+    ``store``: a :class:`~vdlab.app.store.SessionStore` (None: memory only).
+    ``on_close(id)`` is called for each session set aside to make room;
+    ``on_restore(session, rows)`` for a session read back from the store,
+    with its kept runs (the job queue adopts them).
+    """
 
     def __init__(self, max_sessions: int = limits.MAX_SESSIONS, idle_s: float = limits.SESSION_IDLE_S,
-                 on_close: Callable[[str], Any] | None = None):
+                 on_close: Callable[[str], Any] | None = None, store=None,
+                 on_restore: Callable[[Session, list], Any] | None = None, cookie: str = COOKIE):
         self.max_sessions, self.idle_s, self.on_close = int(max_sessions), float(idle_s), on_close
+        self.store, self.on_restore, self.cookie = store, on_restore, cookie
         self._open: dict[str, Session] = {}
         self._lock = threading.Lock()
+        self._loading = threading.Lock()  # one session read back from the store at a time
 
+    # -- making and finding sessions --------------------------------------------------
     def open(self) -> Session | None:
-        """A new tab with the default vehicle and maneuver, or None when every place is taken by a tab in use."""
+        """A new session with the default vehicle and maneuver (``secret``: its cookie's), or None when every
+        place in memory is taken by a session in use."""
         import vdlab
         from vdlab.app import specs
 
-        closed = None
-        with self._lock:
-            if len(self._open) >= self.max_sessions:
-                oldest = min(self._open.values(), key=lambda s: s.seen)
-                if time.monotonic() - oldest.seen < self.idle_s:
-                    return None
-                closed = self._open.pop(oldest.id).id
-            session = Session(id=secrets.token_urlsafe(16))
-            self._open[session.id] = session
-        if closed is not None and self.on_close is not None:
-            self.on_close(closed)
+        secret = secrets.token_urlsafe(16)
+        session = Session(id=session_key(secret), secret=secret)
+        if not self._hold(session):
+            return None
         session.set_vehicle(vdlab.load_vehicle(vdlab.DEFAULT_VEHICLE), origin=f"library vehicle "
                             f"{vdlab.DEFAULT_VEHICLE}")
         spec = specs.default_spec()
         session.set_maneuver(spec, specs.build(spec))
+        session.save = self._save
+        self._save(session)
+        return session
+
+    def resume(self, secret: Any) -> Session | None:
+        """The session of the cookie ``secret``: held in memory, or read back from the store; else None."""
+        key = session_key(secret)
+        if key is None:
+            return None
+        found = self._held(key)
+        if found is not None or self.store is None:
+            return found
+        with self._loading:
+            found = self._held(key)  # read back by a request that waited here
+            if found is not None:
+                return found
+            state = self.store.state(key)
+            if state is None:
+                return None
+            from vdlab.app import session_file
+
+            session = Session(id=key)
+            session.notice = session_file.restore_state(session, state)
+            if not self._hold(session):
+                return None
+            session.save = self._save
+            self.store.touch(key)
+            if self.on_restore is not None:
+                self.on_restore(session, self.store.runs(key))
+            return session
+
+    def for_page(self) -> Session | None:
+        """The session of a page load: the request's cookie's, else a new one (its cookie set on the answer).
+
+        None when memory is full of sessions in use."""
+        from flask import g, has_request_context, request
+
+        if has_request_context():
+            session = self.resume(request.cookies.get(self.cookie))
+            if session is not None:
+                return session
+        session = self.open()
+        if session is not None and has_request_context():
+            g.vdlab_session_secret = session.secret
         return session
 
     def get(self, session_id: Any) -> Session | None:
-        """The open tab ``session_id`` (its last-seen time renewed), or None."""
+        """The session ``session_id`` (its last-seen time renewed), or None.
+
+        In a request it must be the session of the request's cookie."""
+        from flask import has_request_context, request
+
         if not isinstance(session_id, str):
             return None
-        with self._lock:
-            session = self._open.get(session_id)
-            if session is not None:
-                session.seen = time.monotonic()
-            return session
+        if has_request_context():
+            secret = request.cookies.get(self.cookie)
+            if session_key(secret) != session_id:
+                return None
+            return self.resume(secret)
+        return self._held(session_id)
 
     def require(self, session_id: Any) -> Session:
-        """The open tab ``session_id``, or :class:`InputError` asking to reload the page."""
+        """The session ``session_id``, or :class:`InputError` asking to reload the page."""
         session = self.get(session_id)
         if session is None:
             raise InputError([Problem("session", UNKNOWN)])
@@ -115,3 +203,44 @@ class Sessions:
 
     def __len__(self) -> int:
         return len(self._open)
+
+    # -- memory and store ---------------------------------------------------------------
+    def _held(self, key: str) -> Session | None:
+        with self._lock:
+            session = self._open.get(key)
+            if session is not None:
+                session.seen = time.monotonic()
+            return session
+
+    def _hold(self, session: Session) -> bool:
+        """Take ``session`` into memory, setting aside the one idle longest if memory is full."""
+        closed = None
+        with self._lock:
+            if len(self._open) >= self.max_sessions:
+                oldest = min(self._open.values(), key=lambda s: s.seen)
+                if time.monotonic() - oldest.seen < self.idle_s:
+                    return False
+                closed = self._open.pop(oldest.id).id
+            self._open[session.id] = session
+        if closed is not None and self.on_close is not None:
+            self.on_close(closed)
+        return True
+
+    def _save(self, session: Session) -> None:
+        if self.store is not None and session.vehicle_store:
+            self.store.save_state(session.id, session.state())
+
+
+def install_cookie(server, sessions: Sessions) -> None:
+    """Set the cookie of a session opened while answering a request (HttpOnly, SameSite=Strict)."""
+    from flask import g
+
+    max_age = int(sessions.store.keep_s) if sessions.store is not None else None
+
+    @server.after_request
+    def session_cookie(response):
+        secret = g.pop("vdlab_session_secret", None)
+        if secret is not None:
+            response.set_cookie(sessions.cookie, secret, max_age=max_age, path="/", httponly=True,
+                                samesite="Strict")
+        return response

@@ -52,6 +52,17 @@ def simulation_available() -> tuple[bool, str]:
     return True, ""
 
 
+def model_cached() -> bool:
+    """Whether the compiled run loop is on disk (:func:`vdlab.jit.cache_dir`): a fresh worker loads it in
+    seconds; without it, its first run compiles the model (about a minute)."""
+    try:
+        from vdlab.jit import cache_dir
+
+        return any(cache_dir().glob("sim_*/loop.run_loop-*.nbc"))
+    except (ImportError, OSError):
+        return False
+
+
 # -- a run as plain data --------------------------------------------------------------
 
 def _plain(value):
