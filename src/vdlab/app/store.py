@@ -172,7 +172,7 @@ class SessionStore:
         size = 0 if array is None else int(array.nbytes)
         with self._lock:
             self._db.execute("INSERT OR REPLACE INTO runs VALUES (?, ?, ?, ?, ?, ?)",
-                             (meta["id"], key, float(meta.get("finished") or time.time()),
+                             (meta["id"], key, float(time.time() if meta.get("finished") is None else meta["finished"]),
                               json.dumps(meta, separators=(",", ":"), default=_plain_json), blob, size))
             self._db.execute("UPDATE sessions SET seen = ? WHERE key = ?", (time.time(), key))
             self._bound_bytes(keep=key)
