@@ -173,6 +173,8 @@ def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = N
     or a folder) keeps the sessions and their runs on disk; None keeps them in
     memory only.
     """
+    import pandas  # noqa: F401 - once, before the server's threads: a first import of pandas racing in two
+    # threads (plotly's validators in one callback, a run's table in another) leaves it half-initialized for good
     app = dash.Dash(__name__, title="vdlab", suppress_callback_exceptions=True, update_title=None,
                     on_error=_on_error)
     app.index_string = app.index_string.replace("</head>", f"<style>{CSS}</style></head>")
