@@ -389,7 +389,7 @@ class JobQueue:
         """Stop the jobs of a session and forget its results in memory (a session set aside: the store keeps
         its finished runs)."""
         for job in self.of_session(session):
-            self._end(job, "the tab was closed")
+            self._end(job, "the session was set aside to make room in the server's memory")
         with self._lock:
             for job in [j for j in self._jobs.values() if j.session == session]:
                 self._jobs.pop(job.id, None)

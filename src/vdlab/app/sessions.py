@@ -39,6 +39,7 @@ from vdlab.errors import InputError, Problem
 UNKNOWN = ("this page's session is not known to the server (its cookie is missing or belongs to another "
            "session, or the session was deleted after weeks unseen): reload the page")
 COOKIE = "vdlab-session"
+STORE_TOUCH_S = 600.0  # a session in use renews its last-seen time in the store at most this often
 
 
 def cookie_name(port: int) -> str:
@@ -208,9 +209,14 @@ class Sessions:
     def _held(self, key: str) -> Session | None:
         with self._lock:
             session = self._open.get(key)
-            if session is not None:
-                session.seen = time.monotonic()
-            return session
+            if session is None:
+                return None
+            now = time.monotonic()
+            stale = now - session.seen > STORE_TOUCH_S
+            session.seen = now
+        if stale and self.store is not None:
+            self.store.touch(key)  # the store's last-seen time orders its evictions and expiry
+        return session
 
     def _hold(self, session: Session) -> bool:
         """Take ``session`` into memory, setting aside the one idle longest if memory is full."""
