@@ -59,6 +59,7 @@ class Session:
     maneuver_spec: dict | None = None
     revision: int = 0
     seen: float = field(default_factory=time.monotonic)
+    touched: float = field(default_factory=time.monotonic)  # when the store last had its last-seen time renewed
     notice: str | None = None  # a message for the next page load (an import, a state that could not be read)
     secret: str = field(default="", repr=False)  # the cookie's secret, set when this server made the session
     save: Callable[["Session"], Any] | None = field(default=None, repr=False, compare=False)
@@ -212,8 +213,10 @@ class Sessions:
             if session is None:
                 return None
             now = time.monotonic()
-            stale = now - session.seen > STORE_TOUCH_S
             session.seen = now
+            stale = now - session.touched > STORE_TOUCH_S
+            if stale:
+                session.touched = now
         if stale and self.store is not None:
             self.store.touch(key)  # the store's last-seen time orders its evictions and expiry
         return session
