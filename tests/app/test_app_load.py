@@ -148,5 +148,23 @@ def test_a_reload_in_chromium_keeps_the_vehicle_the_maneuver_values_and_the_runs
             again.locator(".job-done").wait_for()
             assert page.locator("#jobs-list tbody tr").count() == 1
             page.screenshot(path=str(SHOTS / "session_reload.png"))
+
+            # Export session, then Import session in another browser: the vehicle, the values and the run come too
+            with page.expect_download() as download:
+                page.click("#session-export")
+            exported = SHOTS.parent / "session-export.zip"
+            download.value.save_as(exported)
+            assert download.value.suggested_filename.startswith("vdlab-session-suv-")
+            other = browser.new_context(viewport={"width": 1400, "height": 900}).new_page()
+            other.set_default_timeout(30_000)
+            other.goto(warm + "/")
+            other.wait_for_selector("#group-general .param-row", timeout=60_000)
+            other.set_input_files("#session-import input[type=file]", str(exported))
+            other.wait_for_selector("#session-notice:has-text('1 run')")  # the page reloads with what came in
+            assert "imported from session-export.zip" in other.inner_text("#vehicle-status")
+            tab(other, "execution")
+            other.locator("#jobs-list tbody tr .job-done").wait_for()
+            assert "(speed 60 km/h)" in other.inner_text("#jobs-list")
+            other.screenshot(path=str(SHOTS / "session_imported.png"))
         finally:
             browser.close()

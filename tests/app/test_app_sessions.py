@@ -217,6 +217,13 @@ def test_an_imported_file_passes_the_checks_of_an_upload(served):
                           (_npy(np.zeros((3, 5))), "expected float64 rows")):
         status, answer = _import(client, _session_zip(dict(head, runs=[run_meta]), {"runs/run-1.npy": raw}))
         assert status == 400 and expected in answer["message"], answer
+    # larger than a callback may send (the route has its own bound), and larger than a session file may be
+    status, answer = _import(client, np.random.default_rng(1).bytes(3 * 2**20))
+    assert status == 400 and "not a vdlab session file" in answer["message"]
+    status, answer = _import(client, bytes(limits.MAX_SESSION_FILE_BYTES + 1))
+    assert status == 400 and f"a session file may have at most {limits.MAX_SESSION_FILE_BYTES}" in answer["message"]
+    status, answer = _import(client, bytes(limits.MAX_SESSION_FILE_BYTES + 2**20))  # refused before it is read
+    assert status == 400 and "larger than a session file may be" in answer["message"]
     # not a zip, or not ours
     assert _import(client, b"hello")[1]["message"].startswith("session.zip: not a vdlab session file")
     assert "expected a vdlab-session file" in _import(client, _session_zip({"format": "other"}))[1]["message"]

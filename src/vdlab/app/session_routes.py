@@ -79,8 +79,8 @@ def controls() -> html.Div:
     return html.Div([
         html.A(html.Button("Export session"), href=EXPORT_PATH, id="session-export",
                title="download this session (vehicle, maneuver and kept runs) as one file"),
-        dcc.Upload(id="session-import", children=html.Button("Import session..."), accept=".zip",
-                   max_size=limits.MAX_SESSION_FILE_BYTES, multiple=False),
+        # no accept/max_size filter: the browser would drop a wrong file without a word; the server answers
+        dcc.Upload(id="session-import", children=html.Button("Import session..."), multiple=False),
         html.Span(id="session-import-message", className="field-error"),
     ], className="toolbar session-controls")
 
@@ -88,6 +88,7 @@ def controls() -> html.Div:
 def install(app, queue: jobs.JobQueue, sessions) -> None:
     """The export and import routes and the Import button's callback."""
     from flask import Response, jsonify, request
+    from werkzeug.exceptions import RequestEntityTooLarge
 
     app.clientside_callback(IMPORT_SCRIPT, Output("session-import-message", "children"),
                             Input("session-import", "contents"), State("session-import", "filename"),
@@ -115,9 +116,14 @@ def install(app, queue: jobs.JobQueue, sessions) -> None:
         session = current()
         if session is None:
             return jsonify(ok=False, message="this browser has no session on this server: reload the page"), 404
-        name = limits.text_value("name", request.args.get("name") or "session file", 200)
         try:
-            message = import_into(session, queue, sessions, _file_bytes(request.get_data(as_text=True), name), name)
+            name = limits.text_value("name", request.args.get("name") or "session file", 200)
+            try:
+                text = request.get_data(as_text=True)
+            except RequestEntityTooLarge:
+                raise InputError(f"the file is larger than a session file may be "
+                                 f"({limits.MAX_SESSION_FILE_BYTES // 2**20} MB)", source=name) from None
+            message = import_into(session, queue, sessions, _file_bytes(text, name), name)
         except InputError as exc:
             return jsonify(ok=False, message=str(exc)), 400
         session.notice = message
