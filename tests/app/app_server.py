@@ -9,9 +9,9 @@ page while the run is going on. The server warms its worker up at start.
 Options for the security tests: ``--stand-in`` (always the stand-in: no
 compilation), ``--no-warm`` (no warm-up job), ``--time-limit S`` (the
 wall-clock limit of a job); for the session tests ``--store DIR`` (the
-session store; default: a new temporary folder) and ``--workers N`` (default 1). A run of exactly :data:`STUCK_RUN` seconds of
-simulated time never ends, as a run stuck in compiled code would, until the
-server stops it.
+session store; default: a new temporary folder) and ``--workers N`` (default
+1). A run of exactly :data:`STUCK_RUN` seconds of simulated time never ends,
+as a run stuck in compiled code would, until the server stops it.
 
 The simulate function runs in the app's worker process, so it is a
 module-level function of this file (pickled by reference; the worker imports

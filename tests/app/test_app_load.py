@@ -100,8 +100,8 @@ def test_thirty_sessions_each_run_a_lane_change_and_see_only_their_own(warm):
         assert s["seen"][s["job"]][0] == "done", s["seen"]  # none lost, none failed
         assert s["outputs"] == [s["job"]]
     waits = sorted(s["wait"] for s in students)
-    print(f"\n{SESSIONS} sessions, {WORKERS} workers: slowest wait {waits[-1]:.1f} s, median {waits[len(waits) // 2]:.1f} s,"
-          f" fastest {waits[0]:.1f} s (Run pressed -> seen done)")
+    print(f"\n{SESSIONS} sessions, {WORKERS} workers: slowest wait {waits[-1]:.1f} s, median "
+          f"{waits[len(waits) // 2]:.1f} s, fastest {waits[0]:.1f} s (Run pressed -> seen done)")
     assert waits[-1] < SLOWEST_S
     # and after the rush, each student's run is still there on a reload
     for s in students[:3]:

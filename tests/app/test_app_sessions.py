@@ -206,7 +206,8 @@ def test_an_imported_file_passes_the_checks_of_an_upload(served):
     assert status == 400 and not answer["ok"] and "tire.front.tir_file" in answer["message"]
     assert "root:x" not in answer["message"] and "/etc/passwd" not in answer["message"]
     # a maneuver the form would refuse
-    forged = dict(head, maneuver_spec={"mode": "catalogue", "name": "sine_steer_80", "values": {"steering_wheel.amplitude": "9**9**9"}})
+    forged = dict(head, maneuver_spec={"mode": "catalogue", "name": "sine_steer_80",
+                                       "values": {"steering_wheel.amplitude": "9**9**9"}})
     status, answer = _import(client, _session_zip(forged))
     assert status == 400 and "steering_wheel.amplitude" in answer["message"]
     # a run whose array is a pickle, or of the wrong shape

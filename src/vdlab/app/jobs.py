@@ -8,10 +8,11 @@ arguments (the tab's vehicle as TOML text, its maneuver spec, the execution
 data); the tasks and the plain-data form of a run are in :mod:`vdlab.app.tasks`
 (their names are importable from here too).
 
-Progress: each worker writes ``(job id, what, value)`` messages into one
-queue of its pool generation (``start`` with its pid and start time,
-``progress`` with the fraction done, ``note`` with a line of text); a
-listener thread of the server applies them to the jobs, which the page polls.
+Progress: each worker (:mod:`vdlab.app.worker`) writes ``(job id, what,
+value)`` messages into one queue of its pool generation (``stage``, ``start``
+with its pid and start time, ``progress`` with the fraction done, ``note``
+with a line of text); a listener thread of the server applies them to the
+jobs (:mod:`vdlab.app.job`), which the page polls.
 
 Failures stay apart: an exception in a task marks its job failed with the
 reason. A worker that dies (``BrokenProcessPool``: a crash in compiled code,
@@ -53,65 +54,20 @@ import traceback
 from collections import OrderedDict, deque
 from concurrent.futures import CancelledError, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable
 
-from vdlab.app import files, limits
+from vdlab.app import limits
+from vdlab.app.job import COMPILING, DONE, FAILED, LOADING, QUEUED, RUNNING, Job, stage_text  # noqa: F401
+from vdlab.app.worker import PROGRESS_INTERVAL, call as _call, init as _init_worker  # noqa: F401
 from vdlab.app.tasks import (check_size, default_simulate, metric, payload, result_from_payload,  # noqa: F401
                              run_task, simulation_available, simulate_one, sweep_task, warm_task)
 
-QUEUED, RUNNING, DONE, FAILED = "queued", "running", "done", "failed"
 CONTEXT = "spawn"  # a fresh interpreter per worker: no inherited locks or threads of the web server
 SERVER_SESSION = "<server>"  # the session of the server's own jobs (warm-up), shown in no tab
-PROGRESS_INTERVAL = 0.05  # s: a worker sends at most this many progress messages per second (1 / interval)
 WATCH_INTERVAL = 0.25  # s: how often the server looks for jobs over the wall-clock limit
 DIED = ("the worker process stopped while running this job (a crash in compiled code, or killed, e.g. for "
         "memory); a fresh worker was started")
-
-
-@dataclass
-class Job:
-    """One queued computation and what became of it."""
-
-    id: str
-    label: str
-    session: str
-    kind: str = "run"
-    status: str = QUEUED
-    progress: float = 0.0
-    message: str = ""
-    result: Any = None
-    submitted: float = field(default_factory=time.time)
-    started: float | None = None
-    finished: float | None = None
-    worker: int | None = None  # pid of the worker process that ran it
-    generation: int = 0  # the pool generation it was sent to
-    breaks: int = 0  # pools it was running in when they broke
-    record: dict | None = None  # plain data of what produced it (vehicle, maneuver spec, execution), for the store
-    stage: str | None = None  # COMPILING or LOADING: what its worker does before the first progress
-
-    def summary(self, waiting_on: "Job | None" = None) -> dict:
-        """What the page shows about the job (plain JSON values); ``waiting_on``: a job whose worker compiles."""
-        message = files.scrub(self.message)
-        if self.status == RUNNING and self.stage is not None and self.progress == 0.0:
-            message = stage_text(self.stage, time.time() - (self.started or time.time()))
-        elif self.status == QUEUED and waiting_on is not None:
-            message = "waiting: " + stage_text(waiting_on.stage, time.time() - (waiting_on.started or time.time()))
-        return {"id": self.id, "label": self.label, "kind": self.kind, "status": self.status,
-                "progress": round(self.progress, 4), "message": message,
-                "elapsed": round((self.finished or time.time()) - (self.started or time.time()), 2)
-                if self.started else None}
-
-
-COMPILING, LOADING = "compiling", "loading"
-
-
-def stage_text(stage: str, elapsed: float) -> str:
-    """What a job says while its worker compiles or loads the run loop, ``elapsed`` seconds in."""
-    if stage == COMPILING:
-        return (f"compiling the model (first run only): {elapsed:.0f} s of about "
-                f"{limits.COMPILE_ESTIMATE_S:.0f} s on a 2-core laptop")
-    return f"loading the compiled model into a fresh worker: {elapsed:.0f} s"
 
 
 @dataclass
@@ -119,65 +75,6 @@ class _Task:
     fn: Callable
     args: tuple
     finish: Callable | None
-
-
-# -- the worker side ----------------------------------------------------------------
-
-_messages = None  # the progress queue of this worker's pool generation
-_ready = False  # whether this worker has finished a job (the run loop is compiled or loaded in it)
-
-
-def _watch_parent(parent: int) -> None:  # pragma: no cover - runs in the worker
-    # a worker outlives no server: when the server is killed, the worker exits within a second
-    while True:
-        time.sleep(1.0)
-        if os.getppid() != parent:
-            os._exit(3)
-
-
-def _init_worker(messages, parent: int) -> None:  # pragma: no cover - runs in the worker
-    global _messages
-    _messages = messages
-    threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="vdlab-watch-parent").start()
-
-
-def _call(job_id: str, fn: Callable, args: tuple):
-    """Run ``fn(report, *args)`` in the worker; the outcome is ``("ok", value)`` or ``("failed", reason)``."""
-    from vdlab.errors import InputError
-
-    messages = _messages
-    last = [0.0]
-
-    def send(what, value):
-        if messages is not None:
-            try:
-                messages.put((job_id, what, value))
-            except Exception:  # a progress message must never fail the run
-                pass
-
-    def report(fraction: float, note: str | None = None) -> None:
-        now = time.monotonic()
-        if note is not None:
-            send("note", str(note))
-        if now - last[0] >= PROGRESS_INTERVAL or fraction >= 1.0:
-            last[0] = now
-            send("progress", min(max(float(fraction), 0.0), 1.0))
-
-    global _ready
-    if not _ready:  # looked up before the job's clock starts (it imports the compiler)
-        from vdlab.app.tasks import model_cached
-
-        send("stage", LOADING if model_cached() else COMPILING)
-    send("start", (os.getpid(), time.time()))
-    try:
-        value = fn(report, *args)
-        _ready = True
-        return "ok", value
-    except InputError as exc:
-        return "failed", str(exc)
-    except Exception as exc:  # a failed run must not take the worker or other runs with it
-        traceback.print_exc()
-        return "failed", f"{type(exc).__name__}: {exc}"
 
 
 # -- the server side ----------------------------------------------------------------

@@ -238,9 +238,9 @@ def export_bytes(session, jobs_: list) -> bytes:
         head = {"format": FORMAT, "version": VERSION, "exported": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                 "vehicle": session.vehicle_store, "origin": session.origin, "maneuver_spec": session.maneuver_spec,
                 "runs": runs}
-        from vdlab.app.store import _plain_json
+        from vdlab.app.store import plain_json
 
-        zf.writestr("session.json", json.dumps(head, indent=1, default=_plain_json))
+        zf.writestr("session.json", json.dumps(head, indent=1, default=plain_json))
     return buffer.getvalue()
 
 
@@ -274,8 +274,9 @@ def read_file(data: bytes, name: str = "session file") -> tuple[dict, list[tuple
     for i, meta in enumerate(runs):
         where = f"runs[{i}]"
         if not isinstance(meta, dict) or not JOB_ID.fullmatch(str(meta.get("id"))):
-            raise InputError([Problem(f"{where}.id", f"got {limits._shown(meta.get('id') if isinstance(meta, dict) else meta)}, "
-                                      "expected a run id such as 'run-3'")], source=name)
+            given = meta.get("id") if isinstance(meta, dict) else meta
+            raise InputError([Problem(f"{where}.id", f"got {limits._shown(given)}, expected a run id such as "
+                                      "'run-3'")], source=name)
         array = None
         if meta.get("status") == "done":
             member = members.get(f"runs/{meta['id']}.npy")

@@ -173,7 +173,7 @@ class SessionStore:
         with self._lock:
             self._db.execute("INSERT OR REPLACE INTO runs VALUES (?, ?, ?, ?, ?, ?)",
                              (meta["id"], key, float(time.time() if meta.get("finished") is None else meta["finished"]),
-                              json.dumps(meta, separators=(",", ":"), default=_plain_json), blob, size))
+                              json.dumps(meta, separators=(",", ":"), default=plain_json), blob, size))
             self._db.execute("UPDATE sessions SET seen = ? WHERE key = ?", (time.time(), key))
             self._bound_bytes(keep=key)
 
@@ -234,7 +234,7 @@ class SessionStore:
             self._db.close()
 
 
-def _plain_json(value):
+def plain_json(value):
     """JSON for the few NumPy values a run's metrics may hold."""
     tolist = getattr(value, "tolist", None)
     if tolist is not None:
