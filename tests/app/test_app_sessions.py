@@ -23,6 +23,7 @@ import pytest
 pytest.importorskip("dash", reason="dash is not installed")
 
 import app_process  # noqa: E402
+from app_server import STUCK_RUN  # noqa: E402
 from dash_requests import DashClient, find  # noqa: E402
 from test_app_security import jobs_of, maneuver_update, queued_id, run, vehicle_action, wait_for  # noqa: E402
 
@@ -131,11 +132,13 @@ def test_the_work_survives_a_server_restart(served):
         assert wait_for(client, sid, job)[0] == "done"
         done.append(job)
     assert (folder / session_store.FILE_NAME).is_file()
+    stuck = queued_id(run(client, sid, duration=str(STUCK_RUN))[1])  # still running when the server stops
+    wait_for(client, sid, stuck, statuses=("running",))
     restart()
     again, layout = layout_of(client)
     assert again == sid and "library vehicle suv" in json.dumps(find(layout, "vehicle-status"))
     assert find(layout, "maneuver-name")["value"] == "sine_steer_80"
-    assert {j: s for j, (s, _) in jobs_of(client, sid).items()} == {j: "done" for j in done}
+    assert jobs_of(client, sid) == {**{j: ("done", "") for j in done}, stuck: ("failed", session_file.INTERRUPTED)}
     assert run_ids_in_outputs(client, sid) == done
     # the plots of a run read back from disk draw its channels
     status, body = client.call("..output-time-plot.figure", inputs=[("output-runs", "value", done),
@@ -147,7 +150,7 @@ def test_the_work_survives_a_server_restart(served):
     assert status == 200 and len(body["response"]["output-time-plot"]["figure"]["data"]) == 2
     # job numbers go on after the restart: a new run gets an id no stored run has
     job = queued_id(run(client, sid, duration="2")[1])
-    assert job not in done and int(job.split("-")[1]) > max(int(j.split("-")[1]) for j in done)
+    assert int(job.split("-")[1]) > int(stuck.split("-")[1]) > max(int(j.split("-")[1]) for j in done)
 
 
 def _import(client, data: bytes, name="session.zip") -> tuple[int, dict]:

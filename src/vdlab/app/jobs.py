@@ -37,8 +37,8 @@ reports whether the compiled run loop was on disk (:func:`vdlab.app.tasks.model_
 and until its first progress the job reads "compiling the model (first run
 only)" or "loading the compiled model"; jobs waiting behind a compiling worker say so.
 
-Hooks for the session store: ``on_finish(job, value)`` is called for each
-finished job with what its worker sent, ``on_forget(ids)`` with the finished
+Hooks for the session store: ``on_submit(job)`` is called for each job
+queued, ``on_finish(job, value)`` for each finished job with what its worker sent, ``on_forget(ids)`` with the finished
 jobs a session no longer keeps; :meth:`JobQueue.adopt` takes finished jobs read
 back from the store, and job numbers go on from ``numbers``.
 """
@@ -107,12 +107,13 @@ class JobQueue:
                  keep_per_session: int = limits.KEEP_PER_SESSION,
                  bytes_per_session: int = limits.RESULT_BYTES_PER_SESSION, numbers: dict[str, int] | None = None,
                  on_finish: Callable[[Job, Any], Any] | None = None,
-                 on_forget: Callable[[list[str]], Any] | None = None):
+                 on_forget: Callable[[list[str]], Any] | None = None,
+                 on_submit: Callable[[Job], Any] | None = None):
         workers = limits.default_workers() if workers is None else workers
         if not 1 <= int(workers) <= limits.MAX_WORKERS:
             raise ValueError(f"got {workers!r} workers, expected 1 to {limits.MAX_WORKERS}")
         self.workers = int(workers)
-        self.on_finish, self.on_forget = on_finish, on_forget
+        self.on_finish, self.on_forget, self.on_submit = on_finish, on_forget, on_submit
         self.time_limit = float(time_limit)
         self.max_active, self.max_active_per_session = int(max_active), int(max_active_per_session)
         self.keep_per_session, self.bytes_per_session = int(keep_per_session), int(bytes_per_session)
@@ -153,6 +154,8 @@ class JobQueue:
             job = Job(id=self.new_id(kind), label=label, session=session, kind=kind, record=record)
             self._jobs[job.id] = job
             self._tasks[job.id] = _Task(fn, tuple(args), finish)
+            if self.on_submit is not None:
+                self.on_submit(job)
             self._waiting.append(job)
             self._pump()
         return job

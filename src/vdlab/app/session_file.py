@@ -39,6 +39,7 @@ JOB_ID = re.compile(r"run-[0-9]{1,9}")
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.]{0,63}")
 STATUSES = ("done", "failed")
 MAX_CHANNELS = 1_000
+INTERRUPTED = "the server was stopped before this run finished: run it again"
 
 
 # -- the session's own state ------------------------------------------------------------
@@ -207,6 +208,9 @@ def stored_jobs(rows, max_bytes: int = limits.RESULT_BYTES_PER_SESSION) -> list:
         try:
             if not isinstance(meta, dict) or not JOB_ID.fullmatch(str(meta.get("id"))):
                 continue
+            if meta.get("status") in ("queued", "running"):  # the server stopped before the run finished
+                meta = {**meta, "status": "failed", "message": INTERRUPTED, "finished": meta.get("submitted")}
+                blob = None
             out.append(job_from_run(meta, array_from_bytes(blob, max_bytes) if blob else None, str(meta["id"])))
         except (InputError, ValueError, OSError):
             continue  # a run this vdlab can no longer read is left out, not shown broken

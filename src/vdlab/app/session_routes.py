@@ -69,7 +69,11 @@ def connect(queue: jobs.JobQueue, sessions) -> None:
             data = value.get("data") if job.status == jobs.DONE and isinstance(value, dict) else None
             store.add_run(job.session, session_file.run_meta(job, value), data)
 
-    queue.on_finish, queue.on_forget = finished, store.forget_runs
+    def submitted(job):  # kept as waiting: a restart before it finishes reads back as interrupted
+        if job.kind == "run" and job.session != jobs.SERVER_SESSION and store.state(job.session) is not None:
+            store.add_run(job.session, session_file.run_meta(job, None))
+
+    queue.on_finish, queue.on_forget, queue.on_submit = finished, store.forget_runs, submitted
     queue.number_from(store.last_numbers())
     sessions.on_restore = lambda session, rows: queue.adopt(session.id, session_file.stored_jobs(rows))
 

@@ -7,7 +7,8 @@ what the server checked, as plain data, never a path from the client:
 
 * ``sessions``: the vehicle as TOML text with its origin label, the maneuver
   spec (the form's text per field), the last time it was seen;
-* ``runs``: each finished run: its job fields (id, label, status, reason,
+* ``runs``: each run, from when it is queued (a run still waiting or running
+  when the server stops reads back as failed, with that reason): its job fields (id, label, status, reason,
   times), what produced it (the vehicle and maneuver spec of the run, the
   execution data) and, for a run that finished, its channel array (``.npy``
   bytes, zlib-compressed, never pickled) with units, metrics and notes;
@@ -167,7 +168,8 @@ class SessionStore:
 
     # -- runs -------------------------------------------------------------------------
     def add_run(self, key: str, meta: dict, array=None) -> None:
-        """Keep one finished run of session ``key`` (``array``: its channels, None for a failed run)."""
+        """Keep one run of session ``key``: finished (``array``: its channels, None for a failed run), or just
+        queued (its job fields, replaced when it finishes)."""
         blob = None if array is None else array_bytes(array)
         size = 0 if array is None else int(array.nbytes)
         with self._lock:
