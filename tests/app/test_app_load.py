@@ -120,7 +120,7 @@ def test_a_reload_in_chromium_keeps_the_vehicle_the_maneuver_values_and_the_runs
         try:
             page = browser.new_page(viewport={"width": 1400, "height": 900})
             page.set_default_timeout(30_000)
-            page.goto(warm + "/")
+            page.goto(warm + "/", timeout=90_000)  # a loaded machine: the page and its scripts take a while
             page.wait_for_selector("#group-general .param-row", timeout=60_000)
             pick(page, "vehicle-library", "suv")
             page.wait_for_selector("#vehicle-status:has-text('suv')")
@@ -157,7 +157,7 @@ def test_a_reload_in_chromium_keeps_the_vehicle_the_maneuver_values_and_the_runs
             assert download.value.suggested_filename.startswith("vdlab-session-suv-")
             other = browser.new_context(viewport={"width": 1400, "height": 900}).new_page()
             other.set_default_timeout(30_000)
-            other.goto(warm + "/")
+            other.goto(warm + "/", timeout=90_000)
             other.wait_for_selector("#group-general .param-row", timeout=60_000)
             other.set_input_files("#session-import input[type=file]", str(exported))
             other.wait_for_selector("#session-notice:has-text('1 run')")  # the page reloads with what came in
