@@ -43,7 +43,7 @@ def served(tmp_path_factory):
     url = f"http://127.0.0.1:{port}"
 
     def restart():
-        assert app_process.stop(state["proc"])
+        assert app_process.stop(state["proc"], within=30)  # SIGTERM: the server ends its workers, a running one too
         state["proc"] = app_process.start(*ARGS, "--store", str(folder), port=port)[0]
 
     yield url, folder, restart
@@ -105,6 +105,7 @@ def test_a_forged_session_or_cookie_reaches_nothing(served):
     url, _, _ = served
     owner, thief = browser(url), browser(url)
     sid, _ = layout_of(owner)
+    maneuver_update(owner, sid, "sine_steer_80")  # open loop: the stand-in runs it (a standard test would compile)
     job = queued_id(run(owner, sid, duration="2")[1])
     assert wait_for(owner, sid, job)[0] == "done"
     layout_of(thief)
@@ -142,11 +143,12 @@ def test_the_work_survives_a_server_restart(served):
     assert run_ids_in_outputs(client, sid) == done
     # the plots of a run read back from disk draw its channels
     status, body = client.call("..output-time-plot.figure", inputs=[("output-runs", "value", done),
-                                                                     ("output-channels", "value", ["yaw_rate"])],
+                                                                     ("output-channels", "value", ["yaw_rate"]),
+                                                                     ("output-page", "value", None)],
                                state=[("session-id", "data", sid)],
-                               outputs=[("output-time-plot", "figure"), ("output-trajectory", "figure"),
-                                        ("output-gg", "figure"), ("output-ellipses", "figure"),
-                                        ("output-metrics", "children")])
+                               outputs=[("output-time-plot", "figure"), ("output-page-note", "children"),
+                                        ("output-trajectory", "figure"), ("output-gg", "figure"),
+                                        ("output-ellipses", "figure"), ("output-metrics", "children")])
     assert status == 200 and len(body["response"]["output-time-plot"]["figure"]["data"]) == 2
     # job numbers go on after the restart: a new run gets an id no stored run has
     job = queued_id(run(client, sid, duration="2")[1])
