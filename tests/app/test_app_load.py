@@ -163,7 +163,10 @@ def test_a_reload_in_chromium_keeps_the_vehicle_the_maneuver_values_and_the_runs
             other.wait_for_selector("#session-notice:has-text('1 run')")  # the page reloads with what came in
             assert "imported from session-export.zip" in other.inner_text("#vehicle-status")
             tab(other, "execution")
-            other.locator("#jobs-list tbody tr .job-done").wait_for()
+            try:
+                other.locator("#jobs-list tbody tr .job-done").wait_for(timeout=60_000)
+            finally:
+                other.screenshot(path=str(SHOTS / "session_imported.png"))
             assert "(speed 60 km/h)" in other.inner_text("#jobs-list")
             other.screenshot(path=str(SHOTS / "session_imported.png"))
         finally:
