@@ -118,7 +118,8 @@ def test_each_run_has_one_colour_on_every_plot(app):
 
 def test_a_long_run_downloads_as_a_streamed_csv_of_its_own_tab(app, client):
     sid, _ = client.session()
-    other, _ = client.session()
+    other, _ = DashClient(flask_client=app.server.test_client()).session()  # another browser, its own cookie
+    assert other != sid
     job = finished_run(app, sid, duration=3000.0, output_rate=10.0)  # 3000 s: 30 001 rows of every channel
     status, body = client.call("..output-download-url.data", inputs=[("output-csv", "n_clicks", 1),
                                                                       ("output-mat", "n_clicks", None)],
@@ -127,7 +128,7 @@ def test_a_long_run_downloads_as_a_streamed_csv_of_its_own_tab(app, client):
     assert status == 200
     url = body["response"]["output-download-url"]["data"]["url"]
     assert "30001 rows" in json.dumps(body["response"]["output-message"])
-    flask = app.server.test_client()
+    flask = client.flask  # the browser of the tab: its session cookie goes with the download
     start = time.perf_counter()
     response = flask.get(url)
     elapsed = time.perf_counter() - start
