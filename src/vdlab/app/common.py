@@ -10,6 +10,7 @@ a browser tab travels to the run worker (as TOML text, rebuilt with
 
 from __future__ import annotations
 
+import json
 import math
 from functools import lru_cache
 from pathlib import Path
@@ -112,6 +113,22 @@ def error_list(messages: Iterable[str], id_=None) -> html.Div:
 
 def note(text: str, kind: str = "info", **kw) -> html.Div:
     return html.Div(files.scrub(text), className=f"note note-{kind}", **kw)
+
+
+def dom_id(id_) -> str:
+    """The id a component's element has in the page: a dict id as Dash writes it (keys sorted, compact JSON).
+
+    What a ``<label htmlFor=...>`` names, so that the field of a pattern-matching id has its label."""
+    if isinstance(id_, dict):
+        return json.dumps(id_, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+    return str(id_)
+
+
+def help_icon(text: str) -> html.Span:
+    """The "?" beside a field: its text as a tooltip for the mouse, a tab stop that shows the text at the foot of
+    the window for the keyboard (``data-help``), and the text as its name for a screen reader."""
+    return html.Span("?", className="help-icon", title=text, tabIndex="0", role="img",
+                     **{"aria-label": f"help: {text}", "data-help": text})
 
 
 def docs_link(page: str, text: str | None = None, anchor: str = "") -> html.A:

@@ -98,11 +98,11 @@ def layout() -> html.Div:
     for key, unit, label, default, doc in FIELDS:
         shown_unit = common.display(unit, key)[0] if unit else ""
         rows.append(html.Div([
-            html.Label(label, className="param-label", title=doc, htmlFor=f"exec-{key}"),
+            html.Label(label, className="param-label", title=doc, htmlFor=common.dom_id({"type": "exec", "key": key})),
             dcc.Input(id={"type": "exec", "key": key}, type="text", value=default, debounce=False,
                       className="param-input", placeholder="from the maneuver" if not default else ""),
             html.Span(shown_unit, className="param-unit"),
-            html.Span("?", className="help-icon", title=doc),
+            common.help_icon(doc),
             html.Span(doc, className="param-typical"),
             html.Div(id={"type": "exec-error", "key": key}, className="param-error"),
         ], className="param-row"))

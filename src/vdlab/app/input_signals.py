@@ -151,10 +151,11 @@ def _standard_row(v: dict) -> html.Div:
         about.append(html.Span(PENDING, className="pending"))
     about.append(html.Span(v["description"], className="value-doc"))
     return html.Div([
-        html.Label(key, className="param-label", title=v["description"], htmlFor=None),
+        html.Label(key, className="param-label", title=v["description"],
+                   htmlFor=common.dom_id({"type": "man-value", "key": key})),
         field,
         html.Span(shown_unit, className="param-unit"),
-        html.Span("?", className="help-icon", title=v["description"]),
+        common.help_icon(v["description"]),
         html.Span([a for a in about if a is not None], className="param-typical value-about"),
         html.Div(id={"type": "man-error", "key": key, "form": "catalogue"}, className="param-error"),
     ], className="param-row standard-row")
@@ -192,11 +193,12 @@ def value_fields(name: str) -> list:
     for v in declared_values(found):
         unit = v["unit"] if v["unit"] not in (None, "1", "gear") else ""
         rows.append(html.Div([
-            html.Label(v["key"], className="param-label", title=v["description"]),
+            html.Label(v["key"], className="param-label", title=v["description"],
+                       htmlFor=common.dom_id({"type": "man-value", "key": v["key"]})),
             dcc.Input(id={"type": "man-value", "key": v["key"]}, type="text", value=_text(v["default"]),
                       debounce=True, className="param-input", placeholder=_text(v["default"])),
             html.Span(unit, className="param-unit"),
-            html.Span("?", className="help-icon", title=v["description"]),
+            common.help_icon(v["description"]),
             html.Span(v["description"], className="param-typical"),
             html.Div(id={"type": "man-error", "key": v["key"], "form": "catalogue"}, className="param-error"),
         ], className="param-row"))
@@ -216,11 +218,12 @@ def custom_keys(channel: str, kind: str | None) -> list:
         _, shown, _ = signal_units.key_unit(channel, key.kind)
         listed = " (numbers separated by commas)" if key.kind in ("times", "values") else ""
         out.append(html.Div([
-            html.Label(key.name, className="param-label", title=key.doc),
+            html.Label(key.name, className="param-label", title=key.doc,
+                       htmlFor=common.dom_id({"type": "sig-key", "channel": channel, "key": key.name})),
             dcc.Input(id={"type": "sig-key", "channel": channel, "key": key.name}, type="text", debounce=True,
                       className="param-input", placeholder=("required" if key.required else "optional")),
             html.Span(shown, className="param-unit"),
-            html.Span("?", className="help-icon", title=f"{key.doc}{listed}; {_unit_help(shown)}"),
+            common.help_icon(f"{key.doc}{listed}; {_unit_help(shown)}"),
             html.Span(key.doc, className="param-typical"),
             html.Div(id={"type": "man-error", "key": f"{channel}.{key.name}", "form": "custom"},
                      className="param-error"),
@@ -237,11 +240,11 @@ def custom_form() -> html.Div:
             continue
         shown = signal_units.head_unit(key)[1]
         head.append(html.Div([
-            html.Label(key, className="param-label", title=doc),
+            html.Label(key, className="param-label", title=doc, htmlFor=common.dom_id({"type": "man-head", "key": key})),
             dcc.Input(id={"type": "man-head", "key": key}, type="text", debounce=True, className="param-input",
                       value="10" if key == "duration" else ("80" if key == "initial_speed" else "")),
             html.Span(shown, className="param-unit"),
-            html.Span("?", className="help-icon", title=f"{doc}; {_unit_help(shown)}" if shown else doc),
+            common.help_icon(f"{doc}; {_unit_help(shown)}" if shown else doc),
             html.Span(doc, className="param-typical"),
             html.Div(id={"type": "man-error", "key": key, "form": "custom"}, className="param-error"),
         ], className="param-row"))
@@ -250,6 +253,8 @@ def custom_form() -> html.Div:
     for channel in INPUT_CHANNELS:
         channels.append(html.Div([
             html.H4([channel.name, html.Span(f" — {channel.description}", className="group-doc")]),
+            html.Label(f"{channel.name} signal type", className="visually-hidden",
+                       htmlFor=common.dom_id({"type": "sig-type", "channel": channel.name})),
             dcc.Dropdown(id={"type": "sig-type", "channel": channel.name}, options=kinds, value="none",
                          clearable=False, style={"width": "200px"}),
             html.Div(id={"type": "sig-keys", "channel": channel.name}),

@@ -35,49 +35,7 @@ log = logging.getLogger(__name__)
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8050
 
-CSS = """
-body { font-family: system-ui, sans-serif; margin: 0 1em; font-size: 14px; }
-h1 { font-size: 20px; margin: 8px 0; }
-.toolbar { display: flex; gap: 10px; align-items: center; flex-wrap: wrap; margin: 8px 0; }
-.param-group { border: 1px solid #ddd; border-radius: 4px; margin: 6px 0; padding: 4px 8px; }
-.param-group > summary { font-weight: bold; cursor: pointer; padding: 4px 0; }
-.group-doc, .muted, .symbol { color: #777; font-weight: normal; }
-.sub-groups { display: flex; gap: 16px; flex-wrap: wrap; }
-.sub-group { flex: 1; min-width: 480px; }
-.param-row { display: grid; grid-template-columns: 230px 170px 70px 20px 1fr; align-items: center; gap: 2px 6px;
-             padding: 1px 0; }
-.param-row .param-error { grid-column: 1 / -1; }
-.param-input { width: 100%; }
-.param-unit { color: #333; }
-.param-typical { color: #888; font-size: 12px; }
-.help-icon { display: inline-block; width: 16px; height: 16px; border-radius: 8px; background: #dde6f3;
-             text-align: center; font-size: 11px; cursor: help; }
-.field-error { color: #b00020; font-size: 12px; padding-left: 4px; }
-.section-error .field-error { font-weight: bold; }
-.error-box { border: 1px solid #b00020; background: #fdecee; padding: 6px; margin: 6px 0; color: #b00020; }
-.note { padding: 4px 8px; margin: 4px 0; border-radius: 3px; }
-.note-warning { background: #fff4d6; } .note-error { background: #fdecee; color: #b00020; }
-.note-ok { background: #e6f4ea; } .note-info { background: #eef2f7; }
-.status { margin: 4px 0; } .ok { color: #137333; }
-.curve-block { border-top: 1px dashed #ddd; margin-top: 6px; padding-top: 4px; }
-.curve-body { display: flex; gap: 10px; flex-wrap: wrap; } .curve-table { min-width: 260px; }
-.curve-plot { flex: 1; min-width: 300px; } .curve-title { font-weight: bold; margin-right: 6px; }
-.row { display: flex; gap: 12px; flex-wrap: wrap; } .half { flex: 1; min-width: 420px; }
-table.jobs, table.derived-table, table.help-table { border-collapse: collapse; }
-table.jobs td, table.jobs th, table.derived-table td, table.help-table td, table.help-table th {
-  border-bottom: 1px solid #eee; padding: 2px 8px; text-align: left; vertical-align: top; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; }
-.tag { display: inline-block; font-size: 11px; font-weight: bold; padding: 0 3px; border-radius: 3px;
-       margin-right: 4px; cursor: help; }
-.tag-V { background: #e6f4ea; color: #137333; } .tag-C { background: #eef2f7; color: #1a56b0; }
-.tag-R { background: #fff4d6; color: #8a5a00; }
-.pending { color: #8a5a00; margin-right: 6px; } .pending::after { content: " ·"; }
-.value-about { line-height: 1.3; } .tag-legend { font-size: 12px; color: #555; }
-.param-choice .Select-control { height: 30px; } .metric-list { margin: 8px 0; font-size: 13px; }
-.job-failed { color: #b00020; font-weight: bold; } .job-done { color: #137333; } .job-running { color: #1a56b0; }
-button { cursor: pointer; } button.primary { background: #1a56b0; color: white; border: 0; padding: 5px 12px;
-  border-radius: 3px; } .small-button { font-size: 11px; }
-"""
+ASSETS = Path(__file__).with_name("assets")  # vdlab.css (page frame, light and dark scheme) and vdlab.js
 
 SCREENS = (
     ("vehicle", vehicle_data.TITLE), ("signals", input_signals.TITLE), ("execution", execution.TITLE),
@@ -104,11 +62,19 @@ def _layout(sessions: tab_sessions.Sessions):
         dcc.Store(id="maneuver-store"),
         dcc.Store(id="runs-store", data=[]),
         dcc.Interval(id="jobs-poll", interval=500, disabled=False),
-        html.H1(["vdlab ", html.Span(f"vehicle dynamics laboratory {vdlab.__version__}", className="muted")]),
-        html.Div(id="app-error"),
-        dcc.Tabs(id="screens", value="vehicle", children=[
-            dcc.Tab(label=title, value=key, id=f"tab-{key}", children=html.Div(bodies[key], id=f"screen-{key}"))
-            for key, title in SCREENS
+        html.A("Skip to content", href="#screen-panel", className="skip-link"),
+        html.Header([
+            html.H1(["vdlab ", html.Span(f"vehicle dynamics laboratory {vdlab.__version__}", className="muted")]),
+            html.Button([html.Span("Screen: ", className="visually-hidden"), html.Span(id="screens-menu-current")],
+                        id="screens-menu", className="menu-button", type="button",
+                        **{"aria-controls": "screens", "aria-expanded": "false"}),
+        ], className="app-header"),
+        html.Main([
+            html.Div(id="app-error", role="alert"),
+            dcc.Tabs(id="screens", value="vehicle", children=[
+                dcc.Tab(label=title, value=key, id=f"tab-{key}", children=html.Div(bodies[key], id=f"screen-{key}"))
+                for key, title in SCREENS
+            ]),
         ]),
     ])
 
@@ -164,8 +130,8 @@ def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = N
     given, is required of every request (:mod:`vdlab.app.access`).
     """
     app = dash.Dash(__name__, title="vdlab", suppress_callback_exceptions=True, update_title=None,
-                    on_error=_on_error)
-    app.index_string = app.index_string.replace("</head>", f"<style>{CSS}</style></head>")
+                    on_error=_on_error, assets_folder=str(ASSETS))
+    app.index_string = app.index_string.replace("<html>", '<html lang="en">', 1)
     queue = queue or jobs.JobQueue(workers=workers)
     if warm:
         queue.warm()

@@ -159,7 +159,7 @@ def layout() -> html.Div:
             html.Label("metric", htmlFor="sens-channel"),
             dcc.Dropdown(id="sens-channel", options=metric_options(None), value="max_yaw_rate", clearable=False,
                          style={"width": "380px"}),
-            html.Span("statistic of a channel", className="muted"),
+            html.Label("statistic of a channel", htmlFor="sens-stat", className="muted"),
             dcc.Dropdown(id="sens-stat", options=[{"label": label, "value": v} for v, label in STATISTICS],
                          value="max", clearable=False, style={"width": "120px"}),
             html.Button("Run sweep", id="sens-run", className="primary"),

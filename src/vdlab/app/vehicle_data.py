@@ -153,11 +153,12 @@ def field_row(p, value, locked: bool = False) -> html.Div:
     unit = common.display(p.unit, p.path)[0]
     symbol = f" ({p.symbol})" if p.symbol else ""
     return html.Div([
-        html.Label([name, html.Span(symbol, className="symbol")], htmlFor=p.path, className="param-label",
+        html.Label([name, html.Span(symbol, className="symbol")], htmlFor=common.dom_id({"type": "param", "path": p.path}),
+                   className="param-label",
                    title=p.description),
         _input(p, value, locked),
         html.Span(unit, className="param-unit"),
-        html.Span("?", className="help-icon", title=f"{p.description}. {_typical(p)}".strip()),
+        common.help_icon(f"{p.description}. {_typical(p)}".strip()),
         html.Span(_typical(p), className="param-typical"),
         html.Div(id={"type": "param-error", "path": p.path}, className="param-error"),
     ], className="param-row locked" if locked else "param-row", id=f"row-{p.path}")
@@ -176,7 +177,7 @@ def curve_block(key, decls, flat, locked: bool = False) -> html.Div:
     tid = {"type": "curve-table", "key": key}
     return html.Div([
         html.Div([html.Span(" · ".join(p.path.rsplit(".", 1)[-1] for p in decls), className="curve-title"),
-                  *[html.Span("?", className="help-icon", title=p.description) for p in decls]]),
+                  *[common.help_icon(p.description) for p in decls]]),
         html.Div([
             html.Div([
                 dash_table.DataTable(id=tid, columns=columns, data=_table_rows(decls, flat), editable=not locked,
@@ -240,8 +241,8 @@ def form(vehicle, locked=None) -> list:
         subs = [s for s in by_section if s == g or s.startswith(g + ".")]
         doc = type(getattr(vehicle.data, g)).__doc__ or ""
         head = html.Summary([g.capitalize(), html.Span(" " + doc.strip().splitlines()[0] if doc else "",
-                                                       className="group-doc"),
-                             " ", common.docs_link("vehicle-data.md", "manual", anchor=g)])
+                                                       className="group-doc")])
+        link = html.Span(common.docs_link("vehicle-data.md", "manual", anchor=g), className="summary-link")
         inner = [html.Div(id={"type": "section-error", "section": g}, className="section-error")] \
             if g not in subs else []
         columns = []
@@ -253,7 +254,7 @@ def form(vehicle, locked=None) -> list:
                 columns.append(html.Div([html.H4(s.split(".", 1)[1]), block], className="sub-group"))
         if columns:
             inner.append(html.Div(columns, className="sub-groups"))
-        blocks.append(html.Details([head, *inner], open=True, id=f"group-{g}", className="param-group"))
+        blocks.append(html.Details([head, link, *inner], open=True, id=f"group-{g}", className="param-group"))
     return blocks
 
 
