@@ -99,7 +99,7 @@ def open_page(browser, server, width=WIDE, scheme="light"):
     page.set_default_timeout(20_000)
     page.goto(server)
     page.wait_for_selector("#group-general .param-row", timeout=60_000)
-    page.wait_for_selector("#screens[role=tablist] [role=tab][aria-selected=true]")  # the page's script ran
+    page.wait_for_selector("#screens[role=tablist] [role=tab][aria-selected=true]", state="attached")  # vdlab.js ran
     page.add_script_tag(content=axe_base.AXE_SCRIPT)
     page.add_script_tag(content=CONTRAST_JS)
     return page
@@ -112,7 +112,7 @@ def show(page, key):
         page.wait_for_selector("#screens", state="visible")
     page.click(f"#tab-{key}")
     page.wait_for_selector(f"#screen-{key}", state="visible")
-    page.wait_for_selector(f"#tab-{key}[aria-selected=true]")
+    page.wait_for_selector(f"#tab-{key}[aria-selected=true]", state="attached")
     page.wait_for_function("!document.querySelector('#screen-panel [data-dash-is-loading=true]')")
 
 
@@ -130,17 +130,21 @@ def axe(page, rules: str) -> list[dict]:
                          [context, options])
 
 
-def check_axe(page, mode: str, runs: tuple[str, ...]) -> None:
-    """axe on every screen: a screenshot of each, the counts printed, a serious or critical violation fails."""
+def check_axe(page, mode: str, runs: tuple[str, ...], each=None) -> None:
+    """axe on every screen: a screenshot of each, the counts printed, a serious or critical violation fails.
+    ``each(page, key)``, when given, checks more on each screen."""
     failing, counts = [], {}
     for key in KEYS:
         show(page, key)
         page.screenshot(path=str(SHOTS / f"a11y_{mode}_{key}.png"))
+        if each is not None:
+            each(page, key)
         found = [v for rules in runs for v in axe(page, rules)]
         counts[key] = {impact: sum(len(v["nodes"]) for v in found if v["impact"] == impact)
                        for impact in ("critical", "serious", "moderate", "minor")}
         failing += [f"{key}: {v['impact']} {v['id']} ({v['help']}): {v['nodes'][:3]}" for v in found
                     if v["impact"] in FAILING_IMPACTS]
+        print(*(f"  {key}: {v['impact']} {v['id']}: {v['nodes'][:1]}" for v in found), sep="\n")
     print(f"\naxe ({mode}, {'+'.join(runs)}), nodes per impact:")
     for key, c in counts.items():
         print(f"  {key:12s} " + "  ".join(f"{impact} {n}" for impact, n in c.items()))
@@ -240,6 +244,7 @@ def test_tab_reaches_every_control_in_order_with_visible_focus(wide):
 
 def test_help_icon_shows_its_text_on_keyboard_focus(wide):
     page = wide
+    show(page, "vehicle")
     icon = page.locator("#row-general\\.mass .help-icon")
     icon.focus()
     page.keyboard.press("Shift+Tab")  # focus by keyboard, so that :focus-visible applies
@@ -263,22 +268,22 @@ def test_axe_dark_and_figure_contrast(browser, server):
     page = open_page(browser, server, scheme="dark")
     bg = page.evaluate("getComputedStyle(document.body).backgroundColor")
     assert page.evaluate("c => vdlabContrast(c, 'rgb(0, 0, 0)')", bg) < 1.5, f"the page is not dark: {bg}"
-    check_axe(page, "dark", ("contrast",))
     figures = {}
-    for key in KEYS:
-        show(page, key)
+
+    def figure_text(page, key):
         texts = page.evaluate("""() => [...document.querySelectorAll('#screen-panel .js-plotly-plot')].flatMap(g => {
             const plotBg = getComputedStyle(g.querySelector('.bg') || document.body).fill;
             const pageBg = getComputedStyle(document.body).backgroundColor;
             return [...g.querySelectorAll('.xtick text, .ytick text, .xtitle, .ytitle, .legendtext, .gtitle')]
               .map(t => ({text: t.textContent, fill: getComputedStyle(t).fill,
                           ratio: Math.min(vdlabContrast(getComputedStyle(t).fill, pageBg),
-                                          t.closest('.legend') ? 99 : vdlabContrast(getComputedStyle(t).fill, plotBg)),
-                          grid: vdlabContrast(plotBg, pageBg)}));
+                                          t.closest('.legend') ? 99 : vdlabContrast(getComputedStyle(t).fill, plotBg))}));
             })""")
         figures[key] = len(texts)
         low = [t for t in texts if t["ratio"] < 4.5]
         assert not low, f"{key}: figure text below 4.5:1 in the dark scheme: {low[:3]}"
+
+    check_axe(page, "dark", ("contrast",), each=figure_text)
     print(f"\nfigure labels checked per screen (dark): {figures}")
     assert sum(figures.values()) > 0, "no figure on any screen was checked"
     page.context.close()

@@ -72,7 +72,8 @@ def _layout(sessions: tab_sessions.Sessions):
         html.Main([
             html.Div(id="app-error", role="alert"),
             dcc.Tabs(id="screens", value="vehicle", children=[
-                dcc.Tab(label=title, value=key, id=f"tab-{key}", children=html.Div(bodies[key], id=f"screen-{key}"))
+                dcc.Tab(label=title, value=key, id=f"tab-{key}", children=html.Div(
+                    [html.H2(title, className="visually-hidden"), bodies[key]], id=f"screen-{key}"))
                 for key, title in SCREENS
             ]),
         ]),

@@ -103,7 +103,10 @@
       set(box, "role", "region");
       var block = box.closest(".curve-block");
       var title = block && block.querySelector(".curve-title");
-      set(box, "aria-label", (title ? title.textContent.trim() + " " : "") + "table");
+      var group = box.closest(".sub-group");  // front or rear: the same curves of two axles get distinct names
+      var where = group && group.querySelector(":scope > h4");
+      set(box, "aria-label", (title ? title.textContent.trim() + " " : "") +
+          (where ? "(" + where.textContent.trim() + ") " : "") + "table");
     });
   }
 
