@@ -100,6 +100,7 @@ def open_page(browser, server, width=WIDE, scheme="light"):
     page.goto(server)
     page.wait_for_selector("#group-general .param-row", timeout=60_000)
     page.wait_for_selector("#screens[role=tablist] [role=tab][aria-selected=true]", state="attached")  # vdlab.js ran
+    page.wait_for_selector("#vehicle-library.dash-dropdown[tabindex='0']")  # the dropdowns' code is loaded late
     page.add_script_tag(content=axe_base.AXE_SCRIPT)
     page.add_script_tag(content=CONTRAST_JS)
     return page
@@ -149,6 +150,20 @@ def check_axe(page, mode: str, runs: tuple[str, ...], each=None) -> None:
     for key, c in counts.items():
         print(f"  {key:12s} " + "  ".join(f"{impact} {n}" for impact, n in c.items()))
     assert not failing, "\n".join(failing)
+
+
+def test_stylesheet_and_script_are_served_with_the_page(server):
+    """Dash serves the package's assets folder and links its files into the page, which says its language."""
+    import urllib.request
+
+    with urllib.request.urlopen(server) as r:
+        index = r.read().decode()
+    assert '<html lang="en">' in index
+    for name, kind in (("vdlab.css", "text/css"), ("vdlab.js", "javascript")):
+        assert f"/assets/{name}" in index, name
+        with urllib.request.urlopen(server + f"assets/{name}") as r:
+            assert r.status == 200 and kind in r.headers["Content-Type"], (name, r.headers["Content-Type"])
+            assert len(r.read()) > 1000
 
 
 # -- keyboard -----------------------------------------------------------------------------------------------------
@@ -242,6 +257,25 @@ def test_tab_reaches_every_control_in_order_with_visible_focus(wide):
     assert not problems, "\n".join(problems)
 
 
+def test_dropdown_by_keyboard(wide):
+    """A dropdown is one tab stop named by its label; Enter opens it, the arrows choose, Enter picks."""
+    page = wide
+    show(page, "vehicle")
+    page.focus("#tab-vehicle")
+    page.keyboard.press("Tab")
+    assert focused(page)["id"] == "vehicle-library"
+    names = page.evaluate("""() => document.getElementById('vehicle-library').getAttribute('aria-labelledby')
+        .split(' ').map(id => document.getElementById(id).textContent)""")
+    assert names[0] == "Library vehicle", names
+    page.keyboard.press("Enter")
+    page.wait_for_selector("#vehicle-library[aria-expanded=true]")
+    page.keyboard.press("ArrowDown")
+    chosen = page.evaluate("document.activeElement.value")
+    page.keyboard.press("Enter")
+    page.wait_for_selector(f"#vehicle-status:has-text('library vehicle {chosen}')")
+    assert focused(page)["id"] == "vehicle-library"
+
+
 def test_help_icon_shows_its_text_on_keyboard_focus(wide):
     page = wide
     show(page, "vehicle")
@@ -311,11 +345,12 @@ def test_narrow_window_menu_and_no_horizontal_overflow(browser, server):
     page.keyboard.press("Escape")
     page.wait_for_selector("#screens", state="hidden")
 
-    wide = {}
-    for key in KEYS:
-        show(page, key)
-        wide[key] = page.evaluate("document.documentElement.scrollWidth")
-    print(f"\nscrollWidth at {NARROW} px: {wide}")
-    assert all(w <= NARROW for w in wide.values()), f"wider than the {NARROW} px window: {wide}"
-    check_axe(page, "narrow", ("structure", "contrast"))
+    widths = {}
+
+    def width(page, key):
+        widths[key] = page.evaluate("document.documentElement.scrollWidth")
+
+    check_axe(page, "narrow", ("structure", "contrast"), each=width)
+    print(f"\nscrollWidth at {NARROW} px: {widths}")
+    assert all(w <= NARROW for w in widths.values()), f"wider than the {NARROW} px window: {widths}"
     page.context.close()
