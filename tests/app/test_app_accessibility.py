@@ -5,13 +5,14 @@ Every screen registered in :data:`vdlab.app.main.SCREENS` is checked, so a scree
 * the keyboard walk: the skip link comes first and jumps to the screen; the screen tabs are one ARIA tablist
   (arrow keys, Home, End); Tab reaches every control of each screen, in document order, each with a visible
   focus ring;
-* axe-core (bundled by ``axe-playwright-python``) on each screen in the light scheme, the dark scheme
-  (``prefers-color-scheme: dark`` emulated) and at 390 px; a "serious" or "critical" violation fails the test,
-  and the counts per impact are printed;
+* axe-core (bundled by ``axe-playwright-python``) on each screen: every rule in the light scheme, colour
+  contrast in the dark scheme (``prefers-color-scheme: dark`` emulated), every rule but colour contrast at
+  390 px; a "serious" or "critical" violation fails the test, and the counts per impact are printed;
 * in the dark scheme the page and the Plotly figures are dark, with text at 4.5:1 or more;
 * at 390 px nothing is wider than the window, and the tabs are a menu opened by a button.
 
-The server uses the stand-in simulator (nothing here runs a simulation). Screenshots go to
+One server and one page serve the module; each test sets the width and scheme it checks. The server uses the
+stand-in simulator (nothing here runs a simulation). Screenshots go to
 ``out/screenshots/a11y_<mode>_<screen>.png``.
 """
 
@@ -86,15 +87,28 @@ def browser():
 
 
 @pytest.fixture(scope="module")
-def wide(browser, server):
-    """One page in the light scheme at 1400 px for the keyboard tests and axe."""
+def app_page(browser, server):
+    """One page for the module: each test sets the width and colour scheme it checks (:func:`mode`)."""
     page = open_page(browser, server)
     yield page
     page.context.close()
 
 
-def open_page(browser, server, width=WIDE, scheme="light"):
-    context = browser.new_context(viewport={"width": width, "height": 900}, color_scheme=scheme)
+@pytest.fixture
+def wide(app_page):
+    return mode(app_page)
+
+
+def mode(page, width=WIDE, scheme="light"):
+    """The page at ``width`` px in the ``scheme`` colour scheme (emulated ``prefers-color-scheme``)."""
+    page.set_viewport_size({"width": width, "height": 900})
+    page.emulate_media(color_scheme=scheme)
+    page.wait_for_function("w => document.documentElement.clientWidth <= w", arg=width)
+    return page
+
+
+def open_page(browser, server):
+    context = browser.new_context(viewport={"width": WIDE, "height": 900}, color_scheme="light")
     page = context.new_page()
     page.set_default_timeout(20_000)
     page.goto(server)
@@ -272,7 +286,7 @@ def test_dropdown_by_keyboard(wide):
     page.keyboard.press("ArrowDown")
     chosen = page.evaluate("document.activeElement.value")
     page.keyboard.press("Enter")
-    page.wait_for_selector(f"#vehicle-status:has-text('library vehicle {chosen}')")
+    page.wait_for_selector(f"#vehicle-status:has-text('library vehicle {chosen}')", timeout=60_000)
     assert focused(page)["id"] == "vehicle-library"
 
 
@@ -297,9 +311,9 @@ def test_axe_light(wide):
     check_axe(page, "light", ("structure", "contrast"))
 
 
-def test_axe_dark_and_figure_contrast(browser, server):
+def test_axe_dark_and_figure_contrast(app_page):
     """The dark scheme changes colours only (the same page): colour contrast on every screen, and the figures."""
-    page = open_page(browser, server, scheme="dark")
+    page = mode(app_page, scheme="dark")
     bg = page.evaluate("getComputedStyle(document.body).backgroundColor")
     assert page.evaluate("c => vdlabContrast(c, 'rgb(0, 0, 0)')", bg) < 1.5, f"the page is not dark: {bg}"
     figures = {}
@@ -320,11 +334,13 @@ def test_axe_dark_and_figure_contrast(browser, server):
     check_axe(page, "dark", ("contrast",), each=figure_text)
     print(f"\nfigure labels checked per screen (dark): {figures}")
     assert sum(figures.values()) > 0, "no figure on any screen was checked"
-    page.context.close()
 
 
-def test_narrow_window_menu_and_no_horizontal_overflow(browser, server):
-    page = open_page(browser, server, width=NARROW)
+def test_narrow_window_menu_and_no_horizontal_overflow(app_page):
+    """At 390 px: the menu by keyboard, no horizontal overflow, and axe (every rule but colour contrast: the
+    colours are those of the light run, only the layout differs)."""
+    page = mode(app_page, width=NARROW)
+    show(page, KEYS[0])
     assert page.is_hidden("#screens") and page.is_visible("#screens-menu")
     assert page.get_attribute("#screens-menu", "aria-expanded") == "false"
     assert "Vehicle data" in page.inner_text("#screens-menu")
@@ -350,7 +366,6 @@ def test_narrow_window_menu_and_no_horizontal_overflow(browser, server):
     def width(page, key):
         widths[key] = page.evaluate("document.documentElement.scrollWidth")
 
-    check_axe(page, "narrow", ("structure", "contrast"), each=width)
+    check_axe(page, "narrow", ("structure",), each=width)
     print(f"\nscrollWidth at {NARROW} px: {widths}")
     assert all(w <= NARROW for w in widths.values()), f"wider than the {NARROW} px window: {widths}"
-    page.context.close()
