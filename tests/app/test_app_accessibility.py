@@ -290,6 +290,25 @@ def test_dropdown_by_keyboard(wide):
     assert focused(page)["id"] == "vehicle-library"
 
 
+def test_curve_table_by_keyboard(wide):
+    """A curve table: Enter makes its first cell active, the arrows move, typing edits, Tab leaves it."""
+    page = wide
+    show(page, "vehicle")
+    table = page.locator(".curve-block .dash-spreadsheet-container").first
+    assert "table" in table.get_attribute("aria-label")
+    table.focus()
+    page.keyboard.press("Enter")
+    page.wait_for_selector(".curve-block td.dash-cell.focused[data-dash-row='0']")
+    page.keyboard.press("ArrowDown")
+    page.wait_for_selector(".curve-block td.dash-cell.focused[data-dash-row='1']")
+    page.keyboard.type("7")
+    page.keyboard.press("Enter")
+    cell = page.locator(".curve-block td.dash-cell[data-dash-row='1']").first
+    page.wait_for_function("e => e.innerText.trim() === '7'", arg=cell.element_handle())
+    page.keyboard.press("Tab")
+    assert "add row" in focused(page)["text"]  # out of the table, to the control after it
+
+
 def test_help_icon_shows_its_text_on_keyboard_focus(wide):
     page = wide
     show(page, "vehicle")
