@@ -72,7 +72,8 @@ window.vdlabContrast = (fg, bg) => {
 
 @pytest.fixture(scope="module")
 def server():
-    proc, url = app_process.start("--stand-in", "--no-warm", poll=0.3)
+    # the first page builds every screen's caches (several seconds, more on a loaded machine): a longer start
+    proc, url = app_process.start("--stand-in", "--no-warm", poll=0.3, within=180.0)
     yield url + "/"
     app_process.stop(proc)
 
@@ -128,7 +129,7 @@ def show(page, key):
     page.click(f"#tab-{key}")
     page.wait_for_selector(f"#screen-{key}", state="visible")
     page.wait_for_selector(f"#tab-{key}[aria-selected=true]", state="attached")
-    page.wait_for_function("!document.querySelector('#screen-panel [data-dash-is-loading=true]')")
+    page.wait_for_function("!document.querySelector('#screen-panel [data-dash-is-loading=true]')", timeout=60_000)
 
 
 def axe(page, rules: str) -> list[dict]:

@@ -107,6 +107,11 @@
       var where = group && group.querySelector(":scope > h4");
       set(box, "aria-label", (title ? title.textContent.trim() + " " : "") +
           (where ? "(" + where.textContent.trim() + ") " : "") + "table");
+      box.querySelectorAll("td.dash-cell input").forEach(function (input) {  // the editor of a cell: its column, row
+        var cell = input.closest("td.dash-cell");
+        var column = (cell.getAttribute("data-dash-column") || "").split(".").pop();
+        set(input, "aria-label", column + ", row " + (Number(cell.getAttribute("data-dash-row")) + 1));
+      });
     });
   }
 
