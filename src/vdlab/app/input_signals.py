@@ -152,10 +152,11 @@ def _standard_row(v: dict, saved: dict | None = None) -> html.Div:
         about.append(html.Span(PENDING, className="pending"))
     about.append(html.Span(v["description"], className="value-doc"))
     return html.Div([
-        html.Label(key, className="param-label", title=v["description"], htmlFor=None),
+        html.Label(key, className="param-label", title=v["description"],
+                   htmlFor=common.dom_id({"type": "man-value", "key": key})),
         field,
         html.Span(shown_unit, className="param-unit"),
-        html.Span("?", className="help-icon", title=v["description"]),
+        common.help_icon(v["description"]),
         html.Span([a for a in about if a is not None], className="param-typical value-about"),
         html.Div(id={"type": "man-error", "key": key, "form": "catalogue"}, className="param-error"),
     ], className="param-row standard-row")
@@ -200,12 +201,13 @@ def value_fields(name: str, saved: dict | None = None) -> list:
     for v in declared_values(found):
         unit = v["unit"] if v["unit"] not in (None, "1", "gear") else ""
         rows.append(html.Div([
-            html.Label(v["key"], className="param-label", title=v["description"]),
+            html.Label(v["key"], className="param-label", title=v["description"],
+                       htmlFor=common.dom_id({"type": "man-value", "key": v["key"]})),
             dcc.Input(id={"type": "man-value", "key": v["key"]}, type="text",
                       value=_saved(saved, v["key"], _text(v["default"])),
                       debounce=True, className="param-input", placeholder=_text(v["default"])),
             html.Span(unit, className="param-unit"),
-            html.Span("?", className="help-icon", title=v["description"]),
+            common.help_icon(v["description"]),
             html.Span(v["description"], className="param-typical"),
             html.Div(id={"type": "man-error", "key": v["key"], "form": "catalogue"}, className="param-error"),
         ], className="param-row"))
@@ -225,12 +227,13 @@ def custom_keys(channel: str, kind: str | None, saved: dict | None = None) -> li
         _, shown, _ = signal_units.key_unit(channel, key.kind)
         listed = " (numbers separated by commas)" if key.kind in ("times", "values") else ""
         out.append(html.Div([
-            html.Label(key.name, className="param-label", title=key.doc),
+            html.Label(key.name, className="param-label", title=key.doc,
+                       htmlFor=common.dom_id({"type": "sig-key", "channel": channel, "key": key.name})),
             dcc.Input(id={"type": "sig-key", "channel": channel, "key": key.name}, type="text", debounce=True,
                       className="param-input", placeholder=("required" if key.required else "optional"),
                       value=_saved(saved, key.name, None)),
             html.Span(shown, className="param-unit"),
-            html.Span("?", className="help-icon", title=f"{key.doc}{listed}; {_unit_help(shown)}"),
+            common.help_icon(f"{key.doc}{listed}; {_unit_help(shown)}"),
             html.Span(key.doc, className="param-typical"),
             html.Div(id={"type": "man-error", "key": f"{channel}.{key.name}", "form": "custom"},
                      className="param-error"),
@@ -251,12 +254,12 @@ def custom_form(saved: dict | None = None) -> html.Div:
             continue
         shown = signal_units.head_unit(key)[1]
         head.append(html.Div([
-            html.Label(key, className="param-label", title=doc),
+            html.Label(key, className="param-label", title=doc, htmlFor=common.dom_id({"type": "man-head", "key": key})),
             dcc.Input(id={"type": "man-head", "key": key}, type="text", debounce=True, className="param-input",
                       value=_saved(head_saved, key, "10" if key == "duration" else
                                    ("80" if key == "initial_speed" else ""))),
             html.Span(shown, className="param-unit"),
-            html.Span("?", className="help-icon", title=f"{doc}; {_unit_help(shown)}" if shown else doc),
+            common.help_icon(f"{doc}; {_unit_help(shown)}" if shown else doc),
             html.Span(doc, className="param-typical"),
             html.Div(id={"type": "man-error", "key": key, "form": "custom"}, className="param-error"),
         ], className="param-row"))
@@ -265,6 +268,8 @@ def custom_form(saved: dict | None = None) -> html.Div:
     for channel in INPUT_CHANNELS:
         channels.append(html.Div([
             html.H4([channel.name, html.Span(f" — {channel.description}", className="group-doc")]),
+            html.Label(f"{channel.name} signal type", className="visually-hidden",
+                       htmlFor=common.dom_id({"type": "sig-type", "channel": channel.name})),
             dcc.Dropdown(id={"type": "sig-type", "channel": channel.name}, options=kinds,
                          value=types.get(channel.name) if types.get(channel.name) in kinds else "none",
                          clearable=False, style={"width": "200px"}),
