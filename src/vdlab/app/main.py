@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import logging
 import socket
+from pathlib import Path
 from typing import Callable, Iterable
 
 import dash
