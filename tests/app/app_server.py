@@ -102,13 +102,21 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--time-limit", type=float, default=None)
     parser.add_argument("--store", default=None)
     parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--assignment", default=None)
+    parser.add_argument("--student", default=None)
     args = parser.parse_args(argv)
     port = args.port
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))  # terminate: stop the worker processes too
     ok = jobs.simulation_available()[0] and not args.stand_in
     queue = jobs.JobQueue(workers=args.workers, **({} if args.time_limit is None else {"time_limit": args.time_limit}))
     store = args.store or tempfile.mkdtemp(prefix="vdlab-test-store-")
-    app = create_app(simulate=paced_simulate, queue=queue, warm=not args.no_warm, port=port, store=store)
+    mode = None
+    if args.assignment:
+        from vdlab.app.assignment_screen import load_mode
+
+        mode = load_mode(args.assignment, args.student)
+    app = create_app(simulate=paced_simulate, queue=queue, warm=not args.no_warm, port=port, store=store,
+                     assignment=mode)
     print(f"serving on {port} ({'vdlab.simulate' if ok else 'stand-in simulation'})", flush=True)
     try:
         app.run(host="127.0.0.1", port=port, debug=False)

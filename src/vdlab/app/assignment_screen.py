@@ -21,6 +21,7 @@ from pathlib import Path
 from dash import ALL, Input, Output, State, dcc, html
 
 from vdlab.app import common
+from vdlab.app.job import DONE
 from vdlab.assignments.grading import MAX_ANSWER_CHARS
 from vdlab.assignments.sheets import sheet_rows
 from vdlab.assignments.spec import SAFE_ID, Assignment
@@ -109,7 +110,7 @@ def _question_block(n: int, q, saved: str) -> html.Div:
                        **({"list": f"choices-{q.id}"} if q.kind == "choice" else {})))
     label_id = f"question-{q.id}"
     return html.Div([
-        html.Label([html.B(f"{n}. "), q.text, html.Span(points, className="muted")], htmlFor=f"answer-{q.id}",
+        html.Label([html.B(f"{n}. "), q.text, html.Span(points, className="muted")], htmlFor=common.dom_id(qid),
                    id=label_id),
         html.Div([field, html.Span(q.unit if q.kind == "numeric" and q.unit not in ("", "1") else "",
                                    className="param-unit")], className="answer-row"),
@@ -152,6 +153,33 @@ def layout(mode: StudentMode, saved: dict | None = None) -> html.Div:
                  className="toolbar"),
         dcc.Download(id="assignment-download"),
     ], id="assignment-screen")
+
+
+ANSWERS = "assignment_answers"  # where a session keeps the answers typed so far (its checked uploads' place)
+
+
+def answers_of(session) -> dict:
+    """The answers typed in ``session`` so far (a dict the session keeps; empty without a session)."""
+    if session is None:
+        return {}
+    return session.uploads.setdefault(ANSWERS, {})
+
+
+def runs_of(queue, session) -> list[dict]:
+    """What the export says of the session's finished runs: label, maneuver and metrics (numbers only)."""
+    if session is None:
+        return []
+    out = []
+    for job in queue.of_session(session.id, "run"):
+        result = job.result
+        if result is None or job.status != DONE:
+            continue
+        metrics = {k: float(v) for k, v in getattr(result, "metrics", {}).items()
+                   if isinstance(v, (int, float)) and not isinstance(v, bool)}
+        maneuver = getattr(getattr(result, "maneuver", None), "name", "")
+        out.append({"id": job.id, "label": job.label, "maneuver": str(maneuver),
+                    "stop_reason": str(getattr(result, "stop_reason", "")), "metrics": metrics})
+    return out
 
 
 def export_payload(mode: StudentMode, answers: dict, runs: list[dict]) -> dict:

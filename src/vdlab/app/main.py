@@ -29,7 +29,7 @@ import dash
 from dash import dcc, html
 
 import vdlab
-from vdlab.app import access, animation, common, execution, help as help_screen, input_signals, jobs, limits, \
+from vdlab.app import access, animation, assignment_screen, common, execution, help as help_screen, input_signals, jobs, limits, \
     outputs, session_routes, sensitivity, sessions as tab_sessions, theory, vehicle_data
 from vdlab.app import compare_screen, driver_screen, manual, results_screen, tire_screen
 from vdlab.errors import InputError, Problem
@@ -49,7 +49,7 @@ SCREENS = (
 )
 
 
-def _layout(sessions: tab_sessions.Sessions):
+def _layout(sessions: tab_sessions.Sessions, mode=None):
     """The page of one browser tab: the session of the browser's cookie, else a new one with the default vehicle."""
     session = sessions.for_page()
     if session is None:
@@ -58,12 +58,16 @@ def _layout(sessions: tab_sessions.Sessions):
             f"{limits.SESSION_IDLE_S / 60:g} minutes: try again later.", "error", id="app-full")])
     notice = session.take_notice()
     bodies = {
-        "vehicle": vehicle_data.layout(session.vehicle), "signals": input_signals.layout(session.maneuver_spec),
+        "vehicle": vehicle_data.layout(session.vehicle, mode), "signals": input_signals.layout(session.maneuver_spec),
         "execution": execution.layout(), "outputs": outputs.layout(), "anim": animation.layout(),
         "theory": theory.layout(), "sensitivity": sensitivity.layout(), "help": help_screen.layout(),
         "driver": driver_screen.layout(), "results": results_screen.layout(), "compare": compare_screen.layout(),
         "tires": tire_screen.layout(),
     }
+    screens = SCREENS
+    if mode is not None:  # the assignment first: its questions, data and maneuvers
+        bodies["assignment"] = assignment_screen.layout(mode, assignment_screen.answers_of(session))
+        screens = (("assignment", assignment_screen.TITLE), *SCREENS)
     bodies = {key: html.Div([help_screen.panel(key), body]) for key, body in bodies.items()}  # each with its help
     return html.Div([
         dcc.Store(id="session-id", data=session.id),
@@ -82,10 +86,10 @@ def _layout(sessions: tab_sessions.Sessions):
         html.Main([
             html.Div(common.note(notice, "info", id="session-notice") if notice else None, id="session-message"),
             html.Div(id="app-error", role="alert"),
-            dcc.Tabs(id="screens", value="vehicle", children=[
+            dcc.Tabs(id="screens", value=screens[0][0], children=[
                 dcc.Tab(label=title, value=key, id=f"tab-{key}", children=html.Div(
                     [html.H2(title, className="visually-hidden"), bodies[key]], id=f"screen-{key}"))
-                for key, title in SCREENS
+                for key, title in screens
             ]),
         ]),
     ])
@@ -129,7 +133,7 @@ def _guard_requests(server) -> None:
 
 def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = None, workers: int | None = None,
                warm: bool = False, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, token: str | None = None,
-               allowed_hosts: Iterable[str] = (), store=None) -> dash.Dash:
+               allowed_hosts: Iterable[str] = (), store=None, assignment=None) -> dash.Dash:
     """The Dash app.
 
     ``simulate`` replaces ``vdlab.simulate`` (same signature) for the runs of
@@ -152,8 +156,11 @@ def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = N
     app.index_string = app.index_string.replace("<html>", '<html lang="en">', 1)
     store = session_routes.open_store(store)
     queue = queue or jobs.JobQueue(workers=workers)
-    sessions = tab_sessions.Sessions(on_close=queue.drop_session, store=store,
-                                     cookie=tab_sessions.cookie_name(port))
+    mode = assignment  # a StudentMode: the app serves one student's assignment (vdlab app --assignment)
+    cookie = tab_sessions.cookie_name(port) + (f"-{mode.assignment.id}-{mode.student}" if mode is not None else "")
+    first = None if mode is None else (lambda: (mode.variant.vehicle, f"assignment {mode.assignment.id}, "
+                                                                       f"variant of {mode.student}"))
+    sessions = tab_sessions.Sessions(on_close=queue.drop_session, store=store, cookie=cookie, first_vehicle=first)
     session_routes.connect(queue, sessions)
     if warm:
         queue.warm()
@@ -162,9 +169,12 @@ def create_app(simulate: Callable | None = None, queue: jobs.JobQueue | None = N
     _guard_requests(app.server)
     tab_sessions.install_cookie(app.server, sessions)
     session_routes.install(app, queue, sessions)
-    app.layout = lambda: _layout(sessions)
+    app.layout = lambda: _layout(sessions, mode)
     app.vdlab_queue, app.vdlab_sessions = queue, sessions  # for the screens, scripts and tests
-    vehicle_data.register(app, sessions)
+    vehicle_data.register(app, sessions, mode)
+    if mode is not None:
+        assignment_screen.register(app, sessions, mode, assignment_screen.answers_of,
+                                   lambda session: assignment_screen.runs_of(queue, session))
     input_signals.register(app, sessions)
     execution.register(app, queue, simulate, sessions)
     outputs.register(app, queue, sessions)
@@ -218,7 +228,7 @@ def _bindable(family, host: str, port: int) -> bool:
 
 
 def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, debug: bool = False, workers: int | None = None,
-          token: str | None = None, allowed_hosts: Iterable[str] = (), store=None) -> None:
+          token: str | None = None, allowed_hosts: Iterable[str] = (), store=None, assignment=None) -> None:
     """Run the app until interrupted; prints the address. The worker warms up while the server starts.
 
     Bound to loopback (the default), the app needs no token; bound to any
@@ -247,8 +257,10 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, debug: bool = Fals
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))  # stop the worker processes on terminate too
     app = create_app(workers=workers, warm=True, host=host, port=port, token=token, allowed_hosts=allowed_hosts,
-                     store=opened)
+                     store=opened, assignment=assignment)
     print(start_message(host, port, token), flush=True)
+    if assignment is not None:
+        print(f"  assignment {assignment.assignment.id} for student {assignment.student}", flush=True)
     print(f"  sessions are kept in {opened.path}", flush=True)
     try:
         app.run(host=host, port=port, debug=debug)

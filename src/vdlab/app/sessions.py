@@ -114,8 +114,10 @@ class Sessions:
 
     def __init__(self, max_sessions: int = limits.MAX_SESSIONS, idle_s: float = limits.SESSION_IDLE_S,
                  on_close: Callable[[str], Any] | None = None, store=None,
-                 on_restore: Callable[[Session, list], Any] | None = None, cookie: str = COOKIE):
+                 on_restore: Callable[[Session, list], Any] | None = None, cookie: str = COOKIE,
+                 first_vehicle: Callable[[], tuple[Any, str]] | None = None):
         self.max_sessions, self.idle_s, self.on_close = int(max_sessions), float(idle_s), on_close
+        self.first_vehicle = first_vehicle  # (vehicle, origin) of a new session; None: the default library car
         self.store, self.on_restore, self.cookie = store, on_restore, cookie
         self._open: dict[str, Session] = {}
         self._lock = threading.Lock()
@@ -132,8 +134,12 @@ class Sessions:
         session = Session(id=session_key(secret), secret=secret)
         if not self._hold(session):
             return None
-        session.set_vehicle(vdlab.load_vehicle(vdlab.DEFAULT_VEHICLE), origin=f"library vehicle "
-                            f"{vdlab.DEFAULT_VEHICLE}")
+        if self.first_vehicle is not None:
+            vehicle, origin = self.first_vehicle()
+            session.set_vehicle(vehicle, origin=origin)
+        else:
+            session.set_vehicle(vdlab.load_vehicle(vdlab.DEFAULT_VEHICLE), origin=f"library vehicle "
+                                f"{vdlab.DEFAULT_VEHICLE}")
         spec = specs.default_spec()
         session.set_maneuver(spec, specs.build(spec))
         session.save = self._save

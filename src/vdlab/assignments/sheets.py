@@ -65,7 +65,7 @@ def sheet_markdown(assignment: Assignment, variant: Variant) -> str:
               ""]
     if assignment.instructions:
         lines += [assignment.instructions.strip(), ""]
-    lines += [f"## Your vehicle", "", f"Based on the library vehicle `{assignment.vehicle_name}`, with these values "
+    lines += ["## Your vehicle", "", f"Based on the library vehicle `{assignment.vehicle_name}`, with these values "
               "of your own:", "", "| parameter | value | unit |", "|---|---:|---|"]
     lines += [f"| `{p}` | {v} | {u} |" for p, v, u in sheet_rows(assignment, variant)]
     lines.append("")

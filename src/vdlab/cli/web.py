@@ -19,7 +19,11 @@ def app_cmd(host: str = typer.Option("127.0.0.1", "--host", help="address to bin
             token: str = typer.Option(None, "--token", help="token every request must carry (default: none on "
                                       "loopback; bound to another address, a new one, printed in the address)"),
             allow_host: list[str] = typer.Option([], "--allow-host", help="a further name the server answers to "
-                                                 "(e.g. this machine's DNS name); repeatable")):
+                                                 "(e.g. this machine's DNS name); repeatable"),
+            assignment: str = typer.Option(None, "--assignment", help="an assignment file: serve it to one student "
+                                           "(with --student): their variant, only its editable inputs, the "
+                                           "questions, and an export for submission"),
+            student: str = typer.Option(None, "--student", help="the student's id from the assignment's roster")):
     """Start the vdlab web app and print its address.
 
     On loopback (the default) only this machine reaches it. Bound to another address the app asks for a
@@ -46,7 +50,17 @@ def app_cmd(host: str = typer.Option("127.0.0.1", "--host", help="address to bin
     from vdlab.errors import InputError
 
     try:
-        serve(host=host, port=port, workers=workers, token=token, allowed_hosts=allow_host, store=store)
+        mode = None
+        if assignment is not None or student is not None:
+            from vdlab.app.assignment_screen import load_mode
+            from vdlab.errors import Problem
+
+            if assignment is None or student is None:
+                raise InputError([Problem("--assignment" if assignment is None else "--student",
+                                          "the assignment mode needs both --assignment FILE and --student ID")])
+            mode = load_mode(assignment, student)
+        serve(host=host, port=port, workers=workers, token=token, allowed_hosts=allow_host, store=store,
+              assignment=mode)
     except InputError as exc:
         typer.echo(f"vdlab app: {exc}", err=True)
         raise typer.Exit(2)
