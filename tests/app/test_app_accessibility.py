@@ -18,26 +18,16 @@ stand-in simulator (nothing here runs a simulation). Screenshots go to
 
 from __future__ import annotations
 
-import shutil
-from pathlib import Path
-
 import pytest
 
-CHROMIUM = "/usr/bin/chromium"
-playwright_api = pytest.importorskip("playwright.sync_api", reason="Playwright for Python is not installed")
+from browser import ARGS, CHROMIUM, SHOTS, sync_api
+
+playwright_api = sync_api()
 axe_base = pytest.importorskip("axe_playwright_python.base", reason="axe-playwright-python is not installed")
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(f"Chromium is not installed at {CHROMIUM}", allow_module_level=True)
-pytest.importorskip("dash", reason="dash is not installed")
 
 import app_process  # noqa: E402  (tests/app is on the path of its own tests)
 
 from vdlab.app.main import SCREENS  # noqa: E402
-
-ROOT = Path(__file__).resolve().parents[2]
-SHOTS = ROOT / "out" / "screenshots"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-        "--disable-sync", "--no-first-run"]
 WIDE, NARROW = 1400, 390
 FAILING_IMPACTS = ("serious", "critical")
 KEYS = [key for key, _ in SCREENS]

@@ -10,21 +10,15 @@ that the view really renders through WebGL and prints the renderer and the frame
 from __future__ import annotations
 
 import re
-import shutil
-from pathlib import Path
 
 import pytest
 
-CHROMIUM = "/usr/bin/chromium"
-playwright_api = pytest.importorskip("playwright.sync_api", reason="Playwright for Python is not installed")
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(f"Chromium is not installed at {CHROMIUM}", allow_module_level=True)
-pytest.importorskip("dash", reason="dash is not installed")
+from browser import SHOTS, open_page, pick, pid, set_field, sync_api, tab  # noqa: E402,F401
+
+playwright_api = sync_api()
 
 import app_process  # noqa: E402  (tests/app is on the path of its own tests)
 
-ROOT = Path(__file__).resolve().parents[2]
-SHOTS = ROOT / "out" / "screenshots"
 # WebGL without a GPU: ANGLE on SwiftShader (Chromium no longer falls back to it unasked); the page itself is
 # composited on the CPU, which leaves SwiftShader to the 3-D view
 ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--disable-gpu-compositing",
@@ -56,46 +50,22 @@ def server():
 
 @pytest.fixture(scope="module")
 def page(server):
-    SHOTS.mkdir(parents=True, exist_ok=True)
-    with playwright_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
-        pg = browser.new_page(viewport={"width": 1300, "height": 1000})
-        pg.set_default_timeout(20_000)
-        errors: list[str] = []
+    errors: list[str] = []
+
+    def listen(pg):
         pg.on("pageerror", lambda err: errors.append(str(err)))
-        pg.goto(server)
-        pg.wait_for_selector("#group-general .param-row", timeout=60_000)
         pg.page_errors = errors
+
+    with open_page(server, width=1300, args=ARGS, timeout_ms=20_000, before=listen) as pg:
         yield pg
-        browser.close()
 
 
-def pid(**parts) -> str:
-    import json
-
-    return "[id='" + json.dumps(parts, sort_keys=True, separators=(",", ":")) + "']"
 
 
-def tab(page, key):
-    page.click(f"#tab-{key}")
-    page.wait_for_selector(f"#screen-{key}", state="visible")
 
 
-def pick(page, dropdown_id, text):
-    """Choose the option ``text`` of a dropdown (as tests/app/test_app_browser.py does)."""
-    page.click(f"#{dropdown_id}")
-    search = page.locator("input.dash-dropdown-search:visible")
-    search.first.wait_for()
-    search.first.fill(text)
-    option = page.locator("[role=option] .dash-options-list-option-text",
-                          has_text=re.compile(f"^\\s*{re.escape(text)}\\s*$"))
-    option.first.click()
-    page.keyboard.press("Escape")
 
 
-def set_field(page, selector, value):
-    page.fill(selector, value)
-    page.press(selector, "Enter")
 
 
 def run(page, label):

@@ -4,15 +4,12 @@ questions answered with units (read back as the checker reads them), a run, and 
 from __future__ import annotations
 
 import json
-import shutil
-from pathlib import Path
 
 import pytest
 
-CHROMIUM = "/usr/bin/chromium"
-playwright_api = pytest.importorskip("playwright.sync_api", reason="Playwright for Python is not installed")
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(f"Chromium is not installed at {CHROMIUM}", allow_module_level=True)
+from browser import SHOTS, open_page, pid, sync_api
+
+sync_api()
 
 import app_process  # noqa: E402
 
@@ -22,32 +19,18 @@ from vdlab.assignments.keys import answer_key  # noqa: E402
 from vdlab.assignments.variants import Student, make_variant  # noqa: E402
 from vdlab.params.vehicle import library_path  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
-SHOTS = ROOT / "out" / "screenshots"
 UNIT1 = library_path() / "assignments" / "unit1_numerical.toml"
 STUDENT = "st07"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-        "--disable-sync", "--no-first-run"]
-
-
-def pid(**parts) -> str:
-    return "[id='" + json.dumps(parts, sort_keys=True, separators=(",", ":")) + "']"
 
 
 @pytest.fixture(scope="module")
 def page():
-    SHOTS.mkdir(parents=True, exist_ok=True)
     proc, url = app_process.start("--stand-in", "--no-warm", "--assignment", str(UNIT1), "--student", STUDENT,
                                   within=180.0)
     try:
-        with playwright_api.sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
-            pg = browser.new_page(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
-            pg.set_default_timeout(60_000)
-            pg.goto(url + "/")
-            pg.wait_for_selector("#assignment-questions", timeout=120_000)
+        with open_page(url + "/", timeout_ms=60_000, ready="#assignment-questions", ready_ms=120_000,
+                       accept_downloads=True) as pg:
             yield pg
-            browser.close()
     finally:
         app_process.stop(proc)
 

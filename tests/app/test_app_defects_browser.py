@@ -8,25 +8,17 @@ the module; each test saves a screenshot of what it checks in ``out/screenshots/
 
 from __future__ import annotations
 
-import json
 import re
-import shutil
 from pathlib import Path
 
 import pytest
 
-CHROMIUM = "/usr/bin/chromium"
-playwright_api = pytest.importorskip("playwright.sync_api", reason="Playwright for Python is not installed")
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(f"Chromium is not installed at {CHROMIUM}", allow_module_level=True)
-pytest.importorskip("dash", reason="dash is not installed")
+from browser import ROOT, SHOTS, open_page, pick, pid, set_field, sync_api, tab  # noqa: E402,F401
+
+playwright_api = sync_api()
 
 import app_process  # noqa: E402  (tests/app is on the path of its own tests)
 
-ROOT = Path(__file__).resolve().parents[2]
-SHOTS = ROOT / "out" / "screenshots"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-        "--disable-sync", "--no-first-run"]
 RUN_TIMEOUT = 60_000  # ms: a stand-in run takes a second or two, the first one starts the worker process
 TIRE_FILE = next((Path(__file__).resolve().parents[2] / "src" / "vdlab" / "library").rglob("*.tir"))
 
@@ -40,40 +32,16 @@ def server():
 
 @pytest.fixture(scope="module")
 def page(server):
-    SHOTS.mkdir(parents=True, exist_ok=True)
-    with playwright_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
-        pg = browser.new_page(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
-        pg.set_default_timeout(30_000)
-        pg.goto(server)
-        pg.wait_for_selector("#group-general .param-row", timeout=60_000)
+    with open_page(server, accept_downloads=True) as pg:
         yield pg
-        browser.close()
 
 
-def pid(**parts) -> str:
-    return "[id='" + json.dumps(parts, sort_keys=True, separators=(",", ":")) + "']"
 
 
-def tab(page, key):
-    page.click(f"#tab-{key}")
-    page.wait_for_selector(f"#screen-{key}", state="visible")
 
 
-def pick(page, dropdown_id, text):
-    page.click(f"#{dropdown_id}")
-    search = page.locator("input.dash-dropdown-search:visible")
-    search.first.wait_for()
-    search.first.fill(text)
-    option = page.locator("[role=option] .dash-options-list-option-text",
-                          has_text=re.compile(f"^\\s*{re.escape(text)}\\s*$"))
-    option.first.click()
-    page.keyboard.press("Escape")
 
 
-def set_field(page, selector, value):
-    page.fill(selector, value)
-    page.press(selector, "Enter")
 
 
 def shot(page, name, full=False):

@@ -12,24 +12,17 @@ import json
 import re
 import shutil
 import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-CHROMIUM = "/usr/bin/chromium"
-playwright_api = pytest.importorskip("playwright.sync_api", reason="Playwright for Python is not installed")
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(f"Chromium is not installed at {CHROMIUM}", allow_module_level=True)
-pytest.importorskip("dash", reason="dash is not installed")
+from browser import ROOT, SHOTS, open_page, pid, set_field, sync_api, tab  # noqa: E402,F401
+
+playwright_api = sync_api()
 
 import app_process  # noqa: E402  (tests/app is on the path of its own tests)
 
-ROOT = Path(__file__).resolve().parents[2]
-SHOTS = ROOT / "out" / "screenshots"
 TIR = ROOT / "src" / "vdlab" / "library" / "tires" / "MagicFormula61_Parameters.tir"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-        "--disable-sync", "--no-first-run"]
 TABS = ("vehicle", "signals", "driver", "execution", "outputs", "results", "compare", "tires", "theory",
         "sensitivity", "help")
 
@@ -43,30 +36,14 @@ def server():
 
 @pytest.fixture(scope="module")
 def page(server):
-    SHOTS.mkdir(parents=True, exist_ok=True)
-    with playwright_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
-        pg = browser.new_page(viewport={"width": 1400, "height": 1000})
-        pg.set_default_timeout(30_000)
-        pg.goto(server + "/")
-        pg.wait_for_selector("#group-general .param-row", timeout=60_000)
+    with open_page(server + "/") as pg:
         yield pg
-        browser.close()
 
 
-def pid(**parts) -> str:
-    """The DOM id Dash gives a dict id (keys sorted, compact JSON), as a CSS selector."""
-    return "[id='" + json.dumps(parts, sort_keys=True, separators=(",", ":")) + "']"
 
 
-def tab(page, key):
-    page.click(f"#tab-{key}")
-    page.wait_for_selector(f"#screen-{key}", state="visible")
 
 
-def set_field(page, selector, value):
-    page.fill(selector, value)
-    page.press(selector, "Enter")
 
 
 def shot(page, name, selector=None):
