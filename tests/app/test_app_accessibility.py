@@ -29,6 +29,7 @@ import app_process  # noqa: E402  (tests/app is on the path of its own tests)
 
 from vdlab.app.main import SCREENS  # noqa: E402
 WIDE, NARROW = 1400, 390
+HEADER_STOPS = 4  # at most this many controls between the skip link and the screen tabs
 FAILING_IMPACTS = ("serious", "critical")
 KEYS = [key for key, _ in SCREENS]
 
@@ -41,11 +42,14 @@ CONTRAST_SAMPLE_EXCLUDE = [
 ]
 
 # What takes the focus with Tab, in the page's order (the dropdown's own input is inert: its button is the stop).
-FOCUSABLE = ("a[href], button:not([disabled]), input:not([disabled]):not([type=hidden]), select, textarea, "
-             "summary, [tabindex]")
+FOCUSABLE = ("a[href], button:not([disabled]), input:not([disabled]):not([type=hidden]), select:not([disabled]), "
+             "textarea:not([disabled]), summary, [tabindex]")
+# a radio group is one tab stop (its checked button; the arrows move within it), as browsers do
 TAB_STOPS_JS = """(root) => [...root.querySelectorAll(%r)].filter(e => e.tabIndex >= 0 && !e.inert &&
     !e.closest('[inert]') && e.getClientRects().length > 0 && getComputedStyle(e).visibility !== 'hidden' &&
-    !(e.closest('details:not([open])') && e.tagName !== 'SUMMARY'))""" % FOCUSABLE
+    !(e.closest('details:not([open])') && e.tagName !== 'SUMMARY') &&
+    !(e.type === 'radio' && !e.checked && e.name &&
+      document.querySelector('input[type=radio][name="' + CSS.escape(e.name) + '"]:checked')))""" % FOCUSABLE
 
 # WCAG relative luminance and contrast ratio of two CSS colours (rgb()/rgba() as computed styles give them).
 CONTRAST_JS = """
@@ -184,15 +188,24 @@ def test_skip_link_and_tabs_by_keyboard(wide):
     page = wide
     show(page, KEYS[0])
     page.focus(f"#tab-{KEYS[0]}")
-    page.keyboard.press("Shift+Tab")
+    in_header = "document.activeElement && document.activeElement.closest('header') !== null"
+    for _ in range(HEADER_STOPS + 1):  # back through the header's controls (session export and import)
+        page.keyboard.press("Shift+Tab")
+        if focused(page)["text"] == "Skip to content":
+            break
+        assert page.evaluate(in_header), focused(page)
     first = focused(page)
     assert first["text"] == "Skip to content" and first["ring"] and first["top"] >= 0, first
     page.keyboard.press("Shift+Tab")  # nothing comes before the skip link
     assert page.evaluate("document.activeElement === document.body || document.activeElement === null")
     page.keyboard.press("Tab")
     assert focused(page)["text"] == "Skip to content"
-    page.keyboard.press("Tab")
-    stop = focused(page)  # then the selected screen tab: the tablist is one tab stop
+    for _ in range(HEADER_STOPS + 1):  # then the header's controls, then the selected screen tab
+        page.keyboard.press("Tab")
+        if focused(page)["id"] == "tab-vehicle":
+            break
+        assert page.evaluate(in_header), focused(page)
+    stop = focused(page)  # the tablist is one tab stop
     assert stop["id"] == "tab-vehicle" and stop["role"] == "tab" and stop["ring"], stop
     assert page.locator("#screens [role=tab][tabindex='0']").count() == 1
     assert page.locator("#screens [role=tab]").count() == len(SCREENS)
@@ -268,6 +281,8 @@ def test_dropdown_by_keyboard(wide):
     show(page, "vehicle")
     page.focus("#tab-vehicle")
     page.keyboard.press("Tab")
+    if focused(page)["text"].startswith("Help:"):  # the screen's help panel comes first
+        page.keyboard.press("Tab")
     assert focused(page)["id"] == "vehicle-library"
     names = page.evaluate("""() => document.getElementById('vehicle-library').getAttribute('aria-labelledby')
         .split(' ').map(id => document.getElementById(id).textContent)""")

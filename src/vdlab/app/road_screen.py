@@ -33,7 +33,8 @@ ROAD_FIELDS = (  # (key, label, unit shown, default, help)
 def field(key, label, control, unit="", doc="") -> html.Div:
     """A row of the screen's form: label, control, unit, help (shown on focus), error."""
     return html.Div([
-        html.Label(label, className="param-label", htmlFor=None),
+        html.Label(label, className="param-label",
+                   htmlFor=common.dom_id(control.id) if getattr(control, "id", None) is not None else None),
         control,
         html.Span(unit, className="param-unit"),
         help_screen.tip(doc, f"cl-{key}") if doc else html.Span(),
