@@ -9,8 +9,10 @@ from vdlab.cache import PACKAGE
 
 
 def _uses_jit(path) -> bool:
+    """Whether the module compiles kernels: it imports ``jit`` from :mod:`vdlab.jit` (not only its cache folder)."""
     tree = ast.parse(path.read_text())
-    return any(isinstance(node, ast.ImportFrom) and node.module == "vdlab.jit" for node in ast.walk(tree))
+    return any(isinstance(node, ast.ImportFrom) and node.module == "vdlab.jit" and
+               any(alias.name == "jit" for alias in node.names) for node in ast.walk(tree))
 
 
 def test_every_module_with_kernels_is_in_the_cache_key():

@@ -112,7 +112,7 @@ def test_thirty_sessions_each_run_a_lane_change_and_see_only_their_own(warm):
 @pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason=f"Chromium is not installed at {CHROMIUM}")
 def test_a_reload_in_chromium_keeps_the_vehicle_the_maneuver_values_and_the_runs(warm):
     playwright_api = pytest.importorskip("playwright.sync_api", reason="Playwright for Python is not installed")
-    from test_app_browser import ARGS, pick, pid, set_field, tab
+    from browser import ARGS, pick, pid, set_field, tab
 
     SHOTS.mkdir(parents=True, exist_ok=True)
     with playwright_api.sync_playwright() as p:

@@ -103,7 +103,10 @@ def test_every_manual_link_of_every_screen_opens_a_rendered_page(page, server):
         assert response.status == 200, href
         assert response.headers["content-type"].startswith("text/html"), href
         body = response.text()
-        assert "<!-- vdlab:" not in body and "<table" in body or "model/" in path, href
+        assert "<!-- vdlab:" not in body, href
+        source = (ROOT / "docs" / path.removeprefix("/docs/")).read_text(encoding="utf-8")
+        if "<!-- vdlab:" in source:  # a page with generated tables has them filled in
+            assert "<table" in body, href
         if anchor:
             assert f'id="{anchor}"' in body, href
     manual = page.context.browser.new_page(viewport={"width": 1200, "height": 900})
