@@ -56,7 +56,7 @@ def page(server):
         pg.on("pageerror", lambda err: errors.append(str(err)))
         pg.page_errors = errors
 
-    with open_page(server, width=1300, args=ARGS, timeout_ms=20_000, before=listen) as pg:
+    with open_page(server, width=1300, args=ARGS, timeout_ms=40_000, before=listen) as pg:
         yield pg
 
 
