@@ -10,7 +10,6 @@ queue, file and port tests run in process.
 from __future__ import annotations
 
 import base64
-import concurrent.futures
 import io
 import json
 import socket
@@ -23,6 +22,7 @@ import pytest
 pytest.importorskip("dash", reason="dash is not installed")
 
 import app_process  # noqa: E402
+from test_app_guards import InlineQueue  # noqa: E402  (each task run at once in this process)
 from app_server import STUCK_RUN  # noqa: E402
 from dash_requests import DashClient, find  # noqa: E402
 from test_app_security import jobs_of, maneuver_update, queued_id, run, vehicle_action, wait_for  # noqa: E402
@@ -245,17 +245,6 @@ def _npy(array) -> bytes:
 
 
 # -- in process: the store, retention, fairness --------------------------------------------------
-
-class InlineQueue(jobs.JobQueue):
-    """The job queue with each task run at once in this process."""
-
-    def _send(self, job):
-        self._sent[job.id] = job
-        task = self._tasks[job.id]
-        future = concurrent.futures.Future()
-        future.set_result(jobs._call(job.id, task.fn, task.args))
-        self._done(job, self._generation, future)
-
 
 class OrderQueue(jobs.JobQueue):
     """The job queue that records the order in which jobs are handed to its workers (which never finish them)."""
