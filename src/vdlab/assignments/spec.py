@@ -411,20 +411,28 @@ def _patterns(table, key, vehicle, problems, patterns=True) -> tuple[str, ...]:
     return tuple(value)
 
 
+def _tables(value, name: str, least: int, most: int, allowed, problems):
+    """Each ``(where, table)`` of an array of tables ``[[name]]`` (``least`` to ``most`` of them), its unknown keys
+    and its entries that are not tables put in ``problems``."""
+    if not isinstance(value, list) or not least <= len(value) <= most:
+        span = f"at most {most}" if least == 0 else f"{least} to {most}"
+        problems.append(Problem(name, f"expected {span} [[{name}]] tables", None))
+        return
+    for i, item in enumerate(value):
+        where = f"{name}[{i}]"
+        if not isinstance(item, dict):
+            problems.append(Problem(where, f"expected a table, got {item!r}", item))
+            continue
+        _unknown(item, allowed, where, problems)
+        yield where, item
+
+
 def _maneuvers(value, vehicle, problems) -> tuple[ManeuverSpec, ...]:
     from vdlab.maneuvers import get
     from vdlab.sim.sweep import resolve_values
 
-    if not isinstance(value, list) or len(value) > MAX_MANEUVERS:
-        problems.append(Problem("maneuvers", f"expected at most {MAX_MANEUVERS} [[maneuvers]] tables", None))
-        return ()
     out, keys = [], set()
-    for i, item in enumerate(value):
-        where = f"maneuvers[{i}]"
-        if not isinstance(item, dict):
-            problems.append(Problem(where, f"expected a table, got {item!r}", item))
-            continue
-        _unknown(item, _MANEUVER_KEYS, where, problems)
+    for where, item in _tables(value, "maneuvers", 0, MAX_MANEUVERS, _MANEUVER_KEYS, problems):
         key, name = item.get("key"), item.get("name")
         values = item.get("values", {})
         if not isinstance(key, str) or not key.isidentifier() or key in keys:
@@ -486,16 +494,8 @@ def _tolerance(value, unit, where, problems) -> tuple[float, bool] | None:
 
 
 def _questions(value, problems) -> tuple[Question, ...]:
-    if not isinstance(value, list) or not value or len(value) > MAX_QUESTIONS:
-        problems.append(Problem("questions", f"expected 1 to {MAX_QUESTIONS} [[questions]] tables", None))
-        return ()
     out, ids = [], set()
-    for i, item in enumerate(value):
-        where = f"questions[{i}]"
-        if not isinstance(item, dict):
-            problems.append(Problem(where, f"expected a table, got {item!r}", item))
-            continue
-        _unknown(item, _QUESTION_KEYS, where, problems)
+    for where, item in _tables(value, "questions", 1, MAX_QUESTIONS, _QUESTION_KEYS, problems):
         qid = item.get("id")
         if not isinstance(qid, str) or not SAFE_ID.match(qid) or qid in ids:
             problems.append(Problem(f"{where}.id", f"got {qid!r}, expected a new id of letters, digits, '.', '-', "
