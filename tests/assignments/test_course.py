@@ -12,7 +12,6 @@ import csv
 import json
 import math
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import pytest
 import typer
