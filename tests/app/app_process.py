@@ -12,6 +12,19 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+_compiled = False
+
+
+def compile_run_loop() -> None:
+    """Compile the run loop in the test process once (the app's warm-up task), so that a server's worker loads
+    it from the kernel cache in seconds: on a fresh clone the compilation takes about two minutes, longer than a
+    browser test waits for a run, and a server started cold would spend it inside the first test's wait."""
+    global _compiled
+    if not _compiled:
+        from vdlab.app.tasks import warm_task
+
+        warm_task(lambda *args, **kwargs: None)
+        _compiled = True
 
 
 def free_port() -> int:
@@ -23,7 +36,10 @@ def free_port() -> int:
 def start(*args: str, poll: float = 0.2, within: float = 60.0, port: int | None = None
           ) -> tuple[subprocess.Popen, str]:
     """The server process and its URL (``http://127.0.0.1:port``) once it answers ``/`` with 200
-    (``port``: a given one, e.g. to restart a server where its cookies point; default a free one)."""
+    (``port``: a given one, e.g. to restart a server where its cookies point; default a free one). A server
+    that runs the real simulator starts once the run loop is in the kernel cache (:func:`compile_run_loop`)."""
+    if "--stand-in" not in args:
+        compile_run_loop()
     port = port or free_port()
     proc = subprocess.Popen([sys.executable, str(Path(__file__).with_name("app_server.py")), str(port), *args],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)

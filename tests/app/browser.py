@@ -79,3 +79,10 @@ def pick(page, dropdown_id, text):
 def set_field(page, selector, value):
     page.fill(selector, value)
     page.press(selector, "Enter")
+
+
+def wait_done(row, timeout_ms: int = 60_000) -> None:
+    """Wait until the job row ``row`` (a locator) has ended; a failed job fails the test with the row's text."""
+    row.locator(".job-done, .job-failed").first.wait_for(timeout=timeout_ms)
+    if row.locator(".job-failed").count():
+        pytest.fail(f"the job failed: {row.inner_text()}")

@@ -13,7 +13,7 @@ import re
 
 import pytest
 
-from browser import SHOTS, open_page, pick, pid, set_field, sync_api, tab  # noqa: E402,F401
+from browser import SHOTS, open_page, pick, pid, set_field, sync_api, tab, wait_done  # noqa: E402,F401
 
 playwright_api = sync_api()
 
@@ -23,7 +23,7 @@ import app_process  # noqa: E402  (tests/app is on the path of its own tests)
 # composited on the CPU, which leaves SwiftShader to the 3-D view
 ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--disable-gpu-compositing",
         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"]
-RUN_TIMEOUT = 150_000  # ms: the first run may wait for the worker's warm-up, which compiles the run loop
+RUN_TIMEOUT = 90_000  # ms: the worker loads the run loop from the kernel cache (app_process compiles it)
 MIN_FPS = 30.0
 MEASURE_MS = 2_500  # ms of playback over which the frame rate is measured (after 1 s of playing)
 ATTEMPTS = 3
@@ -72,7 +72,7 @@ def run(page, label):
     tab(page, "execution")
     page.fill("#exec-label", label)
     page.click("#exec-run")
-    page.locator("#jobs-list tbody tr", has_text=label).first.locator(".job-done").wait_for(timeout=RUN_TIMEOUT)
+    wait_done(page.locator("#jobs-list tbody tr", has_text=label).first, RUN_TIMEOUT)
 
 
 def state(page) -> dict:

@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import pytest
 
-from browser import SHOTS, open_page, pick, pid, set_field, sync_api, tab  # noqa: E402,F401
+from browser import SHOTS, open_page, pick, pid, set_field, sync_api, tab, wait_done  # noqa: E402,F401
 
 playwright_api = sync_api()
 
 import app_process  # noqa: E402  (tests/app is on the path of its own tests)
 
-RUN_TIMEOUT = 150_000  # ms: the first run may wait for the worker's warm-up, which compiles the run loop
+RUN_TIMEOUT = 90_000  # ms: the worker loads the run loop from the kernel cache (app_process compiles it)
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +72,7 @@ def test_load_change_spring_rate_run_and_see_outputs(page):
     page.wait_for_selector("#exec-standard-note")
     page.click("#exec-run")
     row = page.locator("#jobs-list tbody tr", has_text="double_lane_change (speed 60 km/h)").first
-    row.locator(".job-done").wait_for(timeout=RUN_TIMEOUT)
+    wait_done(row, RUN_TIMEOUT)
     page.screenshot(path=str(SHOTS / "execution_done.png"))
 
     tab(page, "outputs")
@@ -149,7 +149,7 @@ def test_long_run_shows_progress_and_page_stays_responsive(page):
     tab(page, "execution")
     assert "running" in row.inner_text()  # the theory screen answered before the run ended
     page.screenshot(path=str(SHOTS / "execution_responsive.png"))
-    row.locator(".job-done").wait_for(timeout=RUN_TIMEOUT)
+    wait_done(row, RUN_TIMEOUT)
 
 
 def test_a_running_job_is_cancelled_from_its_row(page):

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from browser import ROOT, SHOTS, open_page, pick, pid, set_field, sync_api, tab  # noqa: E402,F401
+from browser import ROOT, SHOTS, open_page, pick, pid, set_field, sync_api, tab, wait_done  # noqa: E402,F401
 
 playwright_api = sync_api()
 
@@ -53,7 +53,7 @@ def run_sine_steer(page, label):
     page.fill("#exec-label", label)
     set_field(page, pid(key="duration", type="exec"), "3")
     page.click("#exec-run")
-    page.locator("#jobs-list tbody tr", has_text=label).first.locator(".job-done").wait_for(timeout=RUN_TIMEOUT)
+    wait_done(page.locator("#jobs-list tbody tr", has_text=label).first, RUN_TIMEOUT)
 
 
 def figure_data(page, graph_id):
