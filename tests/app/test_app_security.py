@@ -34,7 +34,8 @@ from dash_requests import DashClient, find  # noqa: E402
 from vdlab.app import limits  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
-TIME_LIMIT = 3.0  # s: the test server's wall-clock limit of a job
+TIME_LIMIT = 8.0  # s: the test server's wall-clock limit of a job (a stand-in run takes ~0.1 s, the first one in a
+#   fresh worker ~2 s of imports, and several times that on a loaded 2-core machine)
 ANSWER_S = 10.0  # s: every request below must be answered within this (a loaded 2-core machine: ~0.1-1 s)
 STUCK = "255"  # s of simulated time: the test server's stuck run (app_server.STUCK_RUN)
 PASSWD = "root:x:0:0"  # the first line of the system's password file
