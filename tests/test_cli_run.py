@@ -166,3 +166,18 @@ def test_hostile_names_print_safely_and_write_inside_out(fake_backend, tmp_path,
     assert sorted(p.name for p in (tmp_path / "out" / "x").iterdir()) == ["channels.csv", "summary.json"]
     res = runner.invoke(run_app, ["m.toml", "--vehicle", "car.toml", "--plots", "none", "--force"])
     assert res.exit_code == 0 and not (tmp_path / "out" / "x-3").exists()
+
+
+@pytest.mark.parametrize("on_disk", [False, True])
+def test_a_run_that_compiles_the_model_says_so_once(fake_backend, tmp_path, monkeypatch, on_disk):
+    """Nothing compiled on disk for this version: one line on stderr with the wait, and the run still writes its
+    files; with the compiled model on disk, no such line."""
+    import vdlab.jit
+
+    monkeypatch.setattr(vdlab.jit, "run_loop_cached", lambda: on_disk)
+    res = runner.invoke(run_app, ["sine_steer_80", "--out", str(tmp_path / "o"), "--duration", "60 s",
+                                  "--plots", "none"])
+    assert res.exit_code == 0, res.output
+    said = res.stderr.count("compiling the model: the first run after an install or an update waits about")
+    assert said == (0 if on_disk else 1)
+    assert (tmp_path / "o" / "summary.json").exists()

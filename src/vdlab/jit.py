@@ -29,7 +29,7 @@ import numba
 
 from vdlab.cache import PACKAGE, source_stamp, user_cache_dir
 
-__all__ = ["jit", "cache_dir"]
+__all__ = ["jit", "cache_dir", "run_loop_cached"]
 
 # the folders and modules holding kernels, or the constants and layouts the kernels read when they compile
 KERNEL_SOURCES = ("driver", "model", "road", "sim", "params", "jit.py", "cache.py", "tires.py", "units.py",
@@ -46,6 +46,15 @@ def cache_dir() -> Path:
     """The folder where compiled kernels of this exact source tree are cached."""
     base = Path(os.environ["NUMBA_CACHE_DIR"]) if os.environ.get("NUMBA_CACHE_DIR") else user_cache_dir()
     return base / f"numba-{source_stamp(_kernel_sources())}"
+
+
+def run_loop_cached() -> bool:
+    """Whether the compiled run loop of this source tree is on disk: a fresh process loads it in seconds;
+    without it, the first simulation compiles the model (:data:`vdlab.limits.COMPILE_ESTIMATE_S`)."""
+    try:
+        return any(cache_dir().glob("sim_*/loop.run_loop-*.nbc"))
+    except OSError:
+        return False
 
 
 def _use_cache_dir() -> None:

@@ -31,6 +31,9 @@ MAX_ROAD_STATIONS = 1_000_000  # 500 km at ds = 0.5 m (0.2 GB with the packed lo
 MAX_ROAD_LENGTH = 1e7  # m, one primitive: a quarter of the Earth's circumference (its stations are checked too)
 MAX_PROFILE_SAMPLES = 4_000_000  # 200 km of ISO 8608 roughness at 0.05 m, or 40 km of a bump at 0.01 m
 
+# -- time -------------------------------------------------------------------------------------------
+COMPILE_ESTIMATE_S = 90.0  # s: what a first run after an install or an update waits for the compiler (2-core laptop)
+
 
 def count(n: float) -> str:
     """A count for a message: ``2e9``, ``3.6e6`` from a million up, digits below."""

@@ -175,7 +175,6 @@ STORE_MAX_SESSIONS = 5_000  # sessions kept on disk; the one unseen longest goes
 STORE_KEEP_DAYS = 60.0  # a session unseen this long is deleted (a term and a half of a weekly lab)
 MAX_SESSION_FILE_BYTES = 48 * 2**20  # an exported session: its runs' arrays (at most 32 MB) compress well
 MAX_SESSION_JSON_BYTES = 4 * 2**20  # its session.json: vehicles as TOML, maneuver specs, metrics
-COMPILE_ESTIMATE_S = 70.0  # s: a cold compile of the run loop on a 2-core laptop (67-90 s measured)
 
 
 def default_workers() -> int:

@@ -53,14 +53,13 @@ def simulation_available() -> tuple[bool, str]:
 
 
 def model_cached() -> bool:
-    """Whether the compiled run loop is on disk (:func:`vdlab.jit.cache_dir`): a fresh worker loads it in
-    seconds; without it, its first run compiles the model (about a minute)."""
+    """Whether the compiled run loop is on disk (:func:`vdlab.jit.run_loop_cached`): a fresh worker loads it in
+    seconds; without it, its first run compiles the model."""
     try:
-        from vdlab.jit import cache_dir
-
-        return any(cache_dir().glob("sim_*/loop.run_loop-*.nbc"))
-    except (ImportError, OSError):
+        from vdlab.jit import run_loop_cached
+    except ImportError:
         return False
+    return run_loop_cached()
 
 
 # -- a run as plain data --------------------------------------------------------------

@@ -20,6 +20,7 @@ from typing import List, Optional
 import typer
 from rich.table import Table
 
+from vdlab.cli import compiling
 from vdlab.cli.errors import err_console, fail
 from vdlab.cli.interrupt import Interrupted, kept_files, stopped
 from vdlab.cli.outputs import default_folder, make_folder, output_folder
@@ -332,6 +333,10 @@ def _run_and_write(ctx, worker, maneuver, vehicle, sets, out, formats, duration,
                       stop_on_standstill=stop_on_standstill, progress=callback, method=method)
         if entry is not None:
             pass
+        elif not compiling.cached():
+            compiling.announce()
+            with compiling.spinner():  # instead of the bar, which would stand at 0 while the model compiles
+                result = simulate(car, man, **{**kwargs, "progress": _no_progress})
         elif bar is None:
             result = simulate(car, man, **kwargs)
         else:

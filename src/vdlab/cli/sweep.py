@@ -26,6 +26,7 @@ from typing import List, Optional
 import typer
 from rich.table import Table
 
+from vdlab.cli import compiling
 from vdlab.cli.errors import fail
 from vdlab.cli.interrupt import Interrupted, stopped
 from vdlab.cli.outputs import default_folder, make_folder, output_folder
@@ -98,6 +99,8 @@ def sweep_cmd(maneuver: str = typer.Argument(..., help="Maneuver name or maneuve
         _out.print(f"resuming the sweep in {safe(folder)}: {done} of {len(plan.todo)} cases finished earlier",
                    highlight=False, soft_wrap=True)
     try:
+        if not compiling.cached():
+            compiling.announce()  # the workers compile it (the sweep's bar shows their cases)
         df = run_sweep(plan, workers=workers, scheduler=scheduler, progress=not quiet, journal=journal)
     except InputError as exc:
         fail(exc)
