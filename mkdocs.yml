@@ -19,12 +19,38 @@ theme:
 plugins:
   - search
   - offline   # search index and assets usable from file:// (Material's offline plugin)
+  - autorefs  # cross-references between the API pages (mkdocstrings)
+  - mkdocstrings:  # the API reference, from the docstrings (no inventories: the build stays offline)
+      default_handler: python
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: numpy
+            docstring_section_style: table
+            extensions:
+              - docs/griffe_rst.py:RstToMarkdown  # roles, math, doctests, simple tables -> Markdown
+            filters: public  # a module's __all__ when it has one
+            show_if_no_docstring: true
+            members_order: source
+            merge_init_into_class: true
+            separate_signature: true
+            show_signature_annotations: true
+            signature_crossrefs: false
+            show_root_heading: true
+            show_root_full_path: false
+            show_symbol_type_heading: true
+            show_symbol_type_toc: true
+            show_source: false
+            show_bases: true
+            heading_level: 2
 
 hooks:
   - docs/hooks.py
 
 exclude_docs: |
   /hooks.py
+  /griffe_rst.py
   /generated/
   __pycache__/
 
@@ -80,6 +106,22 @@ nav:
       - Maneuvers: maneuvers.md
       - Model ladder and sweeps: models.md
       - Command line: cli.md
+  - API reference:
+      - Overview: api/index.md
+      - The vdlab package: api/vdlab.md
+      - Tires: api/tires.md
+      - Theory calculators:
+          - The analysis package: api/analysis/index.md
+          - Tires: api/analysis/tire_theory.md
+          - Rolling resistance: api/analysis/resistance.md
+          - Aerodynamics: api/analysis/aero.md
+          - Longitudinal performance: api/analysis/performance.md
+          - Braking: api/analysis/braking.md
+          - Lateral dynamics: api/analysis/lateral.md
+          - Understeer terms: api/analysis/understeer.md
+          - Roll: api/analysis/roll.md
+          - Vertical dynamics: api/analysis/vertical.md
+          - Maneuver metrics: api/analysis/metrics.md
   - Theory:
       - Overview: theory/index.md
       - Tires: theory/tires.md

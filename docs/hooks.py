@@ -4,7 +4,9 @@ Every generated part is produced at build time (nothing generated is committed):
 
 * ``<!-- vdlab:NAME -->`` in a page is replaced by ``vdlab.docs_gen`` output
   (``parameters``, ``channels``, ``state``, ``maneuvers``, ``inputs``,
-  ``signals``, ``metrics``, ``models``, ``sweep_metrics``, ``cli``, ``validation``, ``examples``).
+  ``signals``, ``metrics``, ``models``, ``sweep_metrics``, ``cli``, ``api``, ``validation``,
+  ``examples``). The ``api`` directive writes mkdocstrings blocks (``::: path``),
+  which the mkdocstrings plugin then renders from the docstrings.
 * A fenced block ```` ```python exec ```` is executed (one namespace per page)
   and shown with what it printed. A ```` ```python exercise id="..." ```` block
   is executed too and must set ``answer``, which must match the
@@ -62,6 +64,7 @@ def _generators():
         "sweep_metrics": docs_gen.sweep_metric_table,
         "theory_quantities": docs_gen.theory_quantity_table,
         "cli": docs_gen.cli_reference,
+        "api": docs_gen.api_reference,
         "validation": docs_gen.validation_table,
         "examples": _examples_index,
     }

@@ -17,6 +17,7 @@ function                   source of truth
 ``model_table``            the model ladder (:data:`vdlab.sim.ladder.MODELS`)
 ``sweep_metric_table``     the built-in sweep metrics (:data:`vdlab.sim.sweep.METRICS`)
 ``cli_reference``          the ``vdlab`` command line (Typer/Click objects)
+``api_reference``          ``vdlab.__all__`` (mkdocstrings renders each entry from its docstring)
 ``validation_table``       the JSON log written by :func:`record_validation`
 ``run_snippet``            executes a Python snippet and returns its printed output
 ``exercise_blocks``        the ```` ```python exercise ```` blocks of an exercise page
@@ -58,8 +59,10 @@ from typing import Any, Iterable
 __all__ = [
     "VALIDATION_ENV", "DEFAULT_VALIDATION_LOG", "validation_log_path", "record_validation", "read_validation",
     "validation_table", "parameter_groups", "parameter_tables", "channel_tables", "state_table",
-    "maneuver_pages", "metric_table", "model_table", "sweep_metric_table", "signal_type_tables", "cli_reference", "run_snippet", "SnippetError",
-    "Exercise", "exercise_blocks", "stated_answers", "package_digest", "md_escape", "fmt_number", "fmt_unit",
+    "maneuver_pages", "metric_table", "model_table", "sweep_metric_table", "signal_type_tables",
+    "cli_reference", "API_RETURNED", "public_api", "api_reference",
+    "run_snippet", "SnippetError", "Exercise", "exercise_blocks", "stated_answers", "package_digest",
+    "md_escape", "fmt_number", "fmt_unit",
 ]
 
 VALIDATION_ENV = "VDLAB_VALIDATION_LOG"
@@ -443,6 +446,68 @@ def sweep_metric_table() -> str:
 
     return _table(("metric", "unit (SI)", "what it is"),
                   ((f"`{name}`", fmt_unit(unit), desc) for name, (unit, desc, _fn) in METRICS.items()))
+
+
+# ------------------------------------------------------------------ API reference
+
+# the objects the names of ``vdlab`` return or carry, documented beside them (``simulate`` returns a Result, an
+# InputError lists Problems); everything else of the API pages is the code's own ``__all__``
+API_RETURNED = ("vdlab.sim.result.Result", "vdlab.errors.Problem")
+
+
+def public_api() -> list[tuple[str, str, str]]:
+    """``[(name, path, kind), ...]``: each name of ``vdlab.__all__``, the dotted path where it is defined, its kind.
+
+    A function or class is found where its ``__module__`` says; a value is
+    found in the module ``vdlab`` imports it from on first use, or in
+    ``vdlab`` itself.
+    """
+    import inspect
+
+    import vdlab
+
+    out = []
+    for name in vdlab.__all__:
+        obj = getattr(vdlab, name)
+        if inspect.isclass(obj) or inspect.isfunction(obj):
+            path = f"{obj.__module__}.{obj.__qualname__}"
+            kind = ("exception" if issubclass(obj, BaseException) else "class") if inspect.isclass(obj) \
+                else "function"
+        else:  # a value has no __module__: take the module vdlab's lazy import table names, else vdlab itself
+            module, attr = vdlab._LAZY.get(name, ("vdlab", name))
+            path, kind = f"{module}.{attr}", "value"
+        out.append((name, path, kind))
+    return out
+
+
+def api_reference() -> str:
+    """Markdown: the ``vdlab`` package's names (``vdlab.__all__``) and the types they return, as mkdocstrings blocks.
+
+    A summary table links each name to its entry; each entry is a
+    ``::: path`` block that mkdocstrings renders from the docstring where the
+    object is defined, under the name a user types (``vdlab.simulate``).
+    """
+    import importlib
+    import inspect
+
+    entries = [(f"vdlab.{name}", path, kind) for name, path, kind in public_api()]
+    entries += [(path, path, "class") for path in API_RETURNED]
+    rows = []
+    for title, path, kind in entries:
+        module, attr = path.rsplit(".", 1)
+        obj = getattr(importlib.import_module(module), attr)
+        what = _first_line(inspect.getdoc(obj)) if kind != "value" else f"`{obj!r}`"
+        rows.append((f"[`{title}`][{path}]", kind, what))
+    parts = [_table(("name", "kind", "what it is"), rows)]
+    parts.append("## The names of `vdlab`\n")
+    parts += [_api_block(title, path) for title, path, _kind in entries[: len(entries) - len(API_RETURNED)]]
+    parts.append("## What they return\n")
+    parts += [_api_block(title.rsplit(".", 1)[1], path) for title, path, _kind in entries[-len(API_RETURNED):]]
+    return "\n".join(parts)
+
+
+def _api_block(title: str, path: str) -> str:
+    return f"::: {path}\n    options:\n      heading: \"{title}\"\n      heading_level: 3\n"
 
 
 # ------------------------------------------------------------------ command line

@@ -19,6 +19,7 @@ import pytest
 mkdocs = pytest.importorskip("mkdocs", reason="the docs dependencies (mkdocs, mkdocs-material) are not installed")
 pytest.importorskip("material", reason="mkdocs-material is not installed")
 pytest.importorskip("mathjax", reason="django-static-mathjax (local MathJax) is not installed")
+pytest.importorskip("mkdocstrings_handlers.python", reason="mkdocstrings-python is not installed")
 
 import vdlab  # noqa: E402
 from vdlab import docs_gen  # noqa: E402
@@ -43,7 +44,8 @@ def site(tmp_path_factory) -> Path:
 
 def test_site_builds_offline(site):
     for page in ("index.html", "getting-started.html", "vehicle-data.html", "channels.html", "maneuvers.html",
-                 "models.html", "cli.html", "validation.html", "model/body.html", "theory/braking.html", "exercises/tires.html"):
+                 "models.html", "cli.html", "validation.html", "model/body.html", "theory/braking.html",
+                 "exercises/tires.html", "api/vdlab.html", "api/analysis/braking.html"):
         assert (site / page).is_file(), page
     assert (site / "assets" / "mathjax" / "tex-svg-full.js").is_file()
     assert (site / "search" / "search_index.js").is_file()  # the offline plugin's search index
@@ -76,6 +78,107 @@ def test_built_channel_page_lists_every_channel(site):
     html = (site / "channels.html").read_text(encoding="utf-8")
     for c in CHANNELS:
         assert f"<code>{c.name}</code>" in html, c.name
+
+
+def _text(html: str) -> str:
+    """What a reader sees of an HTML fragment: tags dropped, entities decoded, white space collapsed."""
+    return " ".join(html_lib.unescape(re.sub(r"<[^>]+>", " ", html)).split())
+
+
+def _squashed(text: str) -> str:
+    """``text`` without white space: what is compared between a source string and a page's text."""
+    return "".join(text.split())
+
+
+def _plain(text: str) -> str:
+    """A help string or docstring line as the page shows it (code backticks dropped), white space dropped."""
+    return _squashed(text.replace("`", ""))
+
+
+# ------------------------------------------------------------------ API reference
+
+def _api_pages(site) -> dict[str, str]:
+    return {str(p.relative_to(site)): p.read_text(encoding="utf-8") for p in sorted((site / "api").rglob("*.html"))}
+
+
+def _ids(html: str) -> set[str]:
+    return set(re.findall(r'\sid="([^"]+)"', html))
+
+
+def _heading(html: str, anchor: str) -> str:
+    """The name the heading with the id ``anchor`` shows (its labels and permalink sign dropped)."""
+    m = re.search(rf'<h\d id="{re.escape(anchor)}"[^>]*>(.*?)</h\d>', html, re.DOTALL)
+    if not m:
+        return ""
+    inner = re.sub(r'<span class="doc doc-labels">.*?</span>|<a [^>]*class="headerlink".*?</a>', "", m.group(1),
+                   flags=re.DOTALL)
+    return _text(inner)
+
+
+def test_api_reference_documents_every_public_name(site):
+    import inspect
+
+    pages = _api_pages(site)
+    ids = set().union(*(_ids(h) for h in pages.values()))
+    package_page = pages["api/vdlab.html"]
+    shown = _squashed(_text(package_page))
+    assert len(vdlab.__all__) >= 10
+    for name in vdlab.__all__:
+        obj = getattr(vdlab, name)
+        if inspect.isclass(obj) or inspect.isfunction(obj):
+            where = f"{obj.__module__}.{obj.__qualname__}"
+            doc = inspect.getdoc(obj).strip().splitlines()[0]
+            assert _plain(doc)[:40] in shown, f"vdlab.{name}: its docstring is not shown"
+        else:  # a value: documented where vdlab takes it from
+            where = next((i for i in _ids(package_page) if i.endswith("." + name)), "")
+        assert _heading(package_page, where) == f"vdlab.{name}", f"vdlab.{name}: no entry under its name"
+    result = inspect.getdoc(__import__("vdlab.sim.result", fromlist=["Result"]).Result).splitlines()[0]
+    assert "vdlab.sim.result.Result" in ids and _plain(result)[:40] in shown
+    for name in __import__("vdlab.tires", fromlist=["__all__"]).__all__:
+        assert f"vdlab.tires.{name}" in _ids(pages["api/tires.html"]), f"vdlab.tires.{name}"
+
+
+def _calculators() -> list[tuple[str, str]]:
+    """(module, function) for every public function of every module of vdlab.analysis (from the code)."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    import vdlab.analysis as analysis
+
+    out = []
+    modules = [analysis] + [importlib.import_module(f"{analysis.__name__}.{m.name}")
+                            for m in pkgutil.iter_modules(analysis.__path__) if not m.name.startswith("_")]
+    for module in modules:
+        names = getattr(module, "__all__", None) or [n for n in vars(module) if not n.startswith("_")]
+        for name in names:
+            obj = getattr(module, name)
+            if inspect.isfunction(obj) and obj.__module__ == module.__name__:
+                out.append((module.__name__, name))
+    return out
+
+
+def test_api_reference_documents_every_theory_calculator(site):
+    pages = _api_pages(site)
+    calculators = _calculators()
+    assert len({m for m, _ in calculators}) >= 10 and len(calculators) > 80
+    for module, name in calculators:
+        page = "api/analysis/index.html" if module == "vdlab.analysis" else \
+            f"api/analysis/{module.rsplit('.', 1)[1]}.html"
+        assert page in pages, f"{module} has no page in the API reference ({page})"
+        assert f"{module}.{name}" in _ids(pages[page]), f"{module}.{name} is not documented on {page}"
+        assert _heading(pages[page], f"{module}.{name}") == name, f"{module}.{name} is not named on {page}"
+
+
+def test_api_docstrings_render_as_markdown(site):
+    pages = _api_pages(site)
+    for page, html in pages.items():
+        text = _text(html)
+        assert ":func:`" not in text and ":class:`" not in text and ":mod:`" not in text, page
+        assert ".. math::" not in text, page
+    braking = pages["api/analysis/braking.html"]
+    assert 'class="arithmatex"' in braking  # the module's .. math:: block is display math
+    assert "<table>" in pages["api/analysis/index.html"]  # the package's module table
 
 
 # ------------------------------------------------------------------ generated tables

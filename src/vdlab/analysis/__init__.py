@@ -20,6 +20,9 @@ module             what it holds
 ``vertical``       quarter car, pitch-bounce, ISO 8608 roads, ISO 2631-1
                    comfort, suspension predesign
 ``tire_theory``    tire characteristics of a vehicle's tires at its loads
+``metrics``        the metrics of the standard maneuvers, computed from a
+                   result's channels (step and frequency response, steady
+                   circle, sine with dwell, fishhook, braking, split-μ)
 =================  ==========================================================
 
 Every calculator is a pure function of a :class:`vdlab.Vehicle` (or of plain
