@@ -16,7 +16,7 @@ function                   source of truth
 ``metric_table``           the metric functions of :mod:`vdlab.analysis.metrics`
 ``model_table``            the model ladder (:data:`vdlab.sim.ladder.MODELS`)
 ``sweep_metric_table``     the built-in sweep metrics (:data:`vdlab.sim.sweep.METRICS`)
-``cli_reference``          the ``vdlab`` command line (Typer/Click objects)
+``cli_reference``          the ``vdlab`` command line (Typer/Click objects): one section per command
 ``api_reference``          ``vdlab.__all__`` (mkdocstrings renders each entry from its docstring)
 ``validation_table``       the JSON log written by :func:`record_validation`
 ``run_snippet``            executes a Python snippet and returns its printed output
@@ -60,9 +60,9 @@ __all__ = [
     "VALIDATION_ENV", "DEFAULT_VALIDATION_LOG", "validation_log_path", "record_validation", "read_validation",
     "validation_table", "parameter_groups", "parameter_tables", "channel_tables", "state_table",
     "maneuver_pages", "metric_table", "model_table", "sweep_metric_table", "signal_type_tables",
-    "cli_reference", "API_RETURNED", "public_api", "api_reference",
+    "cli_commands", "cli_parameters", "CliParameter", "cli_reference", "API_RETURNED", "public_api", "api_reference",
     "run_snippet", "SnippetError", "Exercise", "exercise_blocks", "stated_answers", "package_digest",
-    "md_escape", "fmt_number", "fmt_unit",
+    "md_escape", "md_text", "fmt_number", "fmt_unit",
 ]
 
 VALIDATION_ENV = "VDLAB_VALIDATION_LOG"
@@ -518,51 +518,132 @@ def _click_command(obj):
     return typer.main.get_command(obj)
 
 
-def _command_rows(cmd, prefix: str):
-    rows = []
-    if hasattr(cmd, "commands"):  # a group (Typer vendors its own Click: duck-type, do not isinstance)
-        for name in sorted(cmd.commands):
-            sub = cmd.commands[name]
-            rows.extend(_command_rows(sub, f"{prefix} {name}"))
-        return rows
-    args = " ".join(p.name.upper() for p in cmd.params if getattr(p, "param_type_name", "") == "argument")
-    opts = ", ".join(f"`{p.opts[0]}`" for p in cmd.params
-                     if getattr(p, "param_type_name", "") == "option" and p.opts[0] not in ("--help",))
-    rows.append((f"`{prefix}{(' ' + args) if args else ''}`", _first_line(cmd.help), opts))
-    return rows
+def cli_commands() -> list[tuple[str, Any, Any]]:
+    """``[(command path, command, context), ...]``: ``vdlab`` and every command and group below it, depth first.
 
-
-def cli_reference() -> str:
-    """Markdown: every command of ``vdlab`` (name, arguments, summary, options), from the live CLI.
-
-    Commands that are written but not yet mounted on ``vdlab`` are listed
-    separately, so the manual never promises a command that does not run.
+    The commands are the live Click objects Typer builds from ``vdlab.cli.app``
+    (Typer vendors its own Click, so they are duck-typed, never isinstance'd);
+    each context carries its parent's, so usage lines read ``vdlab tire show``.
     """
     from vdlab import cli
 
     main = _click_command(cli.app)
-    rows = _command_rows(main, "vdlab")
-    out = [_table(("command", "what it does", "options"), rows)]
-    mounted = set(getattr(main, "commands", {}))
-    pending = []
-    for module, attr, name in (("vdlab.cli.run", "run_app", "run"), ("vdlab.cli.theory", "theory_app", "theory"),
-                               ("vdlab.cli.tire", "tire_app", "tire")):
-        if name in mounted:
+    out = []
+
+    def walk(cmd, ctx):
+        out.append((ctx.command_path, cmd, ctx))
+        for name in sorted(getattr(cmd, "commands", {})):  # a group
+            sub = cmd.commands[name]
+            if not getattr(sub, "hidden", False):
+                walk(sub, sub.context_class(sub, info_name=name, parent=ctx))
+
+    walk(main, main.context_class(main, info_name="vdlab"))
+    return out
+
+
+@dataclass(frozen=True)
+class CliParameter:
+    """One argument or option as ``--help`` shows it: declaration, value type, default and limits, help text."""
+
+    kind: str  # "argument" or "option"
+    names: str  # "-v, --vehicle", "--pdf / --no-pdf", "maneuver"
+    type: str  # "str", "int range", "list[str]"; "" for a flag
+    extras: str  # what --help adds in brackets: "default: 1; 1<=x<=64", "required"
+    help: str
+    repeatable: bool
+
+
+def cli_parameters(cmd, ctx) -> list[CliParameter]:
+    """The arguments and options of ``cmd`` (not ``--help``, nothing hidden), from their own help records."""
+    out = []
+    for p in cmd.params:
+        record = p.get_help_record(ctx)
+        if record is None:  # hidden
             continue
-        try:
-            mod = __import__(module, fromlist=[attr])
-            sub = _click_command(getattr(mod, attr))
-        except Exception:  # noqa: BLE001 - a command still being written is simply not listed
-            continue
-        if name == "run" and hasattr(sub, "commands") and "run" in sub.commands:
-            sub = sub.commands["run"]
-        elif name == "run" and not hasattr(sub, "commands"):
-            pass  # a one-command Typer app is the command itself
-        pending.extend(_command_rows(sub, f"vdlab {name}"))
-    if pending:
-        out.append("\n**Written, not yet mounted on `vdlab`** (the commands below exist in the source and are "
-                   "tested, but `vdlab --help` does not list them yet):\n")
-        out.append(_table(("command", "what it does", "options"), pending))
+        decl, shown = record
+        names, _, metavar = decl.partition(" <")
+        help_text = (p.help or "").strip()
+        extras = shown[len(help_text):] if shown.startswith(help_text) else shown
+        extras = extras.strip()
+        if extras.startswith("[") and extras.endswith("]"):
+            extras = extras[1:-1]
+        out.append(CliParameter(p.param_type_name, names.strip(), metavar.rstrip(">").strip(), extras, help_text,
+                                bool(getattr(p, "multiple", False))))
+    return out
+
+
+_CODE_SPAN = re.compile(r"(`+)(.+?)\1", re.DOTALL)
+
+
+def md_text(text: str) -> str:
+    """Plain text (a help string) as Markdown that shows it as written.
+
+    Outside code spans, ``<``, ``>`` and ``&`` become entities and ``*``,
+    ``[``, ``]``, a backslash and ``_`` at a word's edge are escaped; a code
+    span (text between backticks) stays code.
+    """
+    def plain(s: str) -> str:
+        s = s.replace("\\", "\\\\").replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+        return re.sub(r"([*\[\]]|(?<!\w)_|_(?!\w))", r"\\\1", s)
+
+    parts, last = [], 0
+    for m in _CODE_SPAN.finditer(text):
+        parts += [plain(text[last:m.start()]), m.group(0)]
+        last = m.end()
+    parts.append(plain(text[last:]))
+    return "".join(parts)
+
+
+def _command_anchor(path: str) -> str:
+    return path.replace(" ", "-")
+
+
+def _command_section(path: str, cmd, ctx, level: int) -> str:
+    out = [f"{'#' * level} `{path}` {{#{_command_anchor(path)}}}\n"]
+    usage = cmd.get_usage(ctx).strip()
+    usage = usage[len("Usage:"):].strip() if usage.startswith("Usage:") else usage
+    out.append(f"```text\n{usage}\n```\n")
+    help_text = textwrap.dedent(cmd.help or "").strip()
+    if help_text:
+        out.append("\n\n".join(md_text(par.replace("\b\n", "")) for par in re.split(r"\n\s*\n", help_text)) + "\n")
+    subcommands = [name for name in sorted(getattr(cmd, "commands", {})) if not cmd.commands[name].hidden]
+    if subcommands:
+        out.append("Commands: " + ", ".join(f"[`{path} {n}`](#{_command_anchor(f'{path} {n}')})"
+                                           for n in subcommands) + ".\n")
+    params = cli_parameters(cmd, ctx)
+    if params:
+        rows = []
+        for p in params:
+            name = f"`{p.names}`" + (" (argument)" if p.kind == "argument" else "")
+            value = f"`{p.type}`" if p.type else "flag"
+            if p.repeatable:
+                value += ", repeatable"
+            rows.append((name, value, md_text(p.extras), md_text(p.help)))
+        lines = ["| argument / option | value | default, limits | help |", "|---|---|---|---|"]
+        lines += ["| " + " | ".join(md_escape(c) for c in row) + " |" for row in rows]
+        out.append("\n".join(lines) + "\n")
+    if (getattr(cmd, "context_settings", None) or {}).get("allow_extra_args"):
+        out.append("It also takes options it does not declare itself: its help text above says which.\n")
+    return "\n".join(out)
+
+
+def cli_reference() -> str:
+    """Markdown: every command of ``vdlab``, from the live CLI (the Click objects Typer builds).
+
+    A table of the commands, then one section per command and group (anchor
+    ``#vdlab-tire-show``): its usage line, its help text and a table of each
+    argument and option with its kind, value type, default and limits (as
+    ``--help`` shows them) and its help string.
+    """
+    commands = cli_commands()
+    rows = []
+    for path, cmd, _ctx in commands[1:]:
+        if getattr(cmd, "commands", None) is None:
+            rows.append((f"[`{path}`](#{_command_anchor(path)})", md_text(_first_line(cmd.help))))
+    out = [_table(("command", "what it does"), rows)]
+    for path, cmd, ctx in commands:
+        level = 2 if path.count(" ") <= 1 else 3
+        out.append(_command_section(path, cmd, ctx, level))
     return "\n".join(out)
 
 

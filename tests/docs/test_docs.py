@@ -181,6 +181,63 @@ def test_api_docstrings_render_as_markdown(site):
     assert "<table>" in pages["api/analysis/index.html"]  # the package's module table
 
 
+# ------------------------------------------------------------------ command line page
+
+def _live_commands():
+    """(path, command, context) for vdlab and every command below it, walked here from the Typer app."""
+    import typer
+
+    from vdlab import cli
+
+    main = typer.main.get_command(cli.app)
+    out = []
+
+    def walk(cmd, ctx):
+        out.append((ctx.command_path, cmd, ctx))
+        for name, sub in getattr(cmd, "commands", {}).items():
+            walk(sub, sub.context_class(sub, info_name=name, parent=ctx))
+
+    walk(main, main.context_class(main, info_name="vdlab"))
+    return out
+
+
+def _cli_sections(html: str) -> dict[str, str]:
+    heads = list(re.finditer(r'<h[23] id="(vdlab[\w-]*)"', html))
+    return {m.group(1): html[m.start(): heads[k + 1].start() if k + 1 < len(heads) else len(html)]
+            for k, m in enumerate(heads)}
+
+
+def test_cli_page_shows_every_command_and_option_help(site):
+    html = (site / "cli.html").read_text(encoding="utf-8")
+    sections = _cli_sections(html)
+    commands = _live_commands()
+    assert len(commands) > 20
+    subcommands = [path for path, _c, _x in commands if path.count(" ") == 2]
+    assert "vdlab assignment make" in subcommands and "vdlab tire show" in subcommands
+    options = 0
+    for path, cmd, ctx in commands:
+        anchor = path.replace(" ", "-")
+        assert anchor in sections, f"{path}: no section on cli.html"
+        text = _squashed(_text(sections[anchor]))
+        usage = _squashed(cmd.get_usage(ctx).removeprefix("Usage:"))
+        assert usage in text, f"{path}: usage line {usage!r} missing"
+        for paragraph in re.split(r"\n\s*\n", cmd.help or ""):
+            assert _plain(paragraph) in text, f"{path}: help text {paragraph[:60]!r} missing"
+        for param in cmd.params:
+            if getattr(param, "hidden", False):
+                continue
+            options += 1
+            assert param.opts[0] in text, f"{path}: {param.opts[0]} missing"
+            assert _plain(param.help or "") in text, f"{path} {param.opts[0]}: help {param.help!r} missing"
+            if param.param_type_name == "option" and param.show_default and param.default not in (None, False, [],
+                                                                                                  ()):
+                record = param.get_help_record(ctx)[1]
+                shown = re.search(r"\[default: ([^;\]]+)", record)
+                if shown:
+                    assert _squashed(f"default: {shown.group(1)}") in text, f"{path} {param.opts[0]}: default"
+    assert options > 60
+
+
 # ------------------------------------------------------------------ generated tables
 
 def _sections(markdown: str) -> dict[str, set[str]]:
