@@ -141,3 +141,4 @@ nav:
       - Lateral dynamics: exercises/lateral.md
       - Vertical dynamics: exercises/vertical.md
   - Validation: validation.md
+  - Bibliography: bibliography.md

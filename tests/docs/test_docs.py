@@ -45,7 +45,7 @@ def site(tmp_path_factory) -> Path:
 def test_site_builds_offline(site):
     for page in ("index.html", "getting-started.html", "vehicle-data.html", "channels.html", "maneuvers.html",
                  "models.html", "cli.html", "validation.html", "model/body.html", "theory/braking.html",
-                 "exercises/tires.html", "api/vdlab.html", "api/analysis/braking.html"):
+                 "exercises/tires.html", "bibliography.html", "api/vdlab.html", "api/analysis/braking.html"):
         assert (site / page).is_file(), page
     assert (site / "assets" / "mathjax" / "tex-svg-full.js").is_file()
     assert (site / "search" / "search_index.js").is_file()  # the offline plugin's search index
@@ -236,6 +236,30 @@ def test_cli_page_shows_every_command_and_option_help(site):
                 if shown:
                     assert _squashed(f"default: {shown.group(1)}") in text, f"{path} {param.opts[0]}: default"
     assert options > 60
+
+
+# ------------------------------------------------------------------ bibliography
+
+def _bibliography_links(html: str) -> list[str]:
+    return re.findall(r'href="(?:\.\./)*bibliography\.html#([^"]+)"', html)
+
+
+def test_theory_and_model_pages_cite_the_bibliography(site):
+    entries = _ids((site / "bibliography.html").read_text(encoding="utf-8"))
+    for key in ("gillespie-1992", "wong-2008", "pacejka-2012", "milliken-1995", "dugoff-1970", "bosch-handbook",
+                "aparicio-2009", "iso-8855", "iso-4138", "iso-8608", "iso-2631-1", "un-r13-h", "fmvss-126"):
+        assert key in entries, key
+    theory = sorted((DOCS / "theory").glob("*.md"))
+    assert len(theory) >= 7
+    for page in theory:
+        html = (site / "theory" / page.with_suffix(".html").name).read_text(encoding="utf-8")
+        assert _bibliography_links(html), f"theory/{page.name} cites no bibliography entry"
+    cited = 0
+    for page in sorted(site.rglob("*.html")):
+        for anchor in _bibliography_links(page.read_text(encoding="utf-8")):
+            cited += 1
+            assert anchor in entries, f"{page.relative_to(site)} links bibliography.html#{anchor}, which is not there"
+    assert cited >= 40
 
 
 # ------------------------------------------------------------------ generated tables
@@ -604,6 +628,29 @@ def test_a_broken_link_fails_the_strict_build(tmp_path):
                          nav=[{"Home": "index.md"}], strict=True)
     with pytest.raises(Abort):
         build(config)
+
+
+def test_a_missing_bibliography_anchor_fails_the_strict_build(tmp_path, monkeypatch):
+    from mkdocs.commands.build import build
+    from mkdocs.config import load_config
+    from mkdocs.exceptions import Abort
+
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    (docs / "bibliography.md").write_text("# Bibliography\n\n**[Wong 2008]** Theory of Ground Vehicles.\n"
+                                          "{#wong-2008}\n", encoding="utf-8")
+
+    def build_citing(anchor):
+        (docs / "index.md").write_text(f"# Home\n\nAs [Wong](bibliography.md#{anchor}) shows.\n", encoding="utf-8")
+        config = load_config(str(ROOT / "mkdocs.yml"), docs_dir=str(docs), site_dir=str(tmp_path / "site"),
+                             nav=[{"Home": "index.md"}, {"Bibliography": "bibliography.md"}], strict=True)
+        # no worked examples here: their pages link theory pages this small site does not have
+        monkeypatch.setattr(config.plugins["docs/hooks.py"], "_example_scripts", list)
+        build(config)
+
+    build_citing("wong-2008")  # the entry's anchor: builds
+    with pytest.raises(Abort):
+        build_citing("wong-2009")  # an anchor no entry has
 
 
 def test_a_failing_example_fails_and_a_good_one_is_embedded(tmp_path, monkeypatch):
