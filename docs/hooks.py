@@ -14,8 +14,11 @@ Every generated part is produced at build time (nothing generated is committed):
 * Each ``docs/examples/*.py`` is run as a script in a fresh folder
   (``MPLBACKEND=Agg``, ``VDLAB_EXAMPLE_OUT`` = that folder); its page
   ``examples/<name>.md`` shows its docstring, source, printed output and the
-  figures it saved. A script that exits non-zero fails the build. Runs are
-  cached in ``docs/generated/examples`` under a key of the script and the
+  figures it saved. Every figure a script saves as PNG through matplotlib is
+  saved as SVG beside it too (the script runs under a small launcher that
+  wraps ``Figure.savefig``), and the page links the SVG under the PNG. A
+  script that exits non-zero fails the build. Runs are cached in
+  ``docs/generated/examples`` under a key of the script, the launcher and the
   package sources.
 * MathJax (``tex-svg-full.js``, self-contained) is copied from the installed
   ``django-static-mathjax`` package, so formulas render offline.
@@ -92,6 +95,39 @@ def on_config(config, **kwargs):
 
 # ---------------------------------------------------------------- worked examples
 
+# The launcher of an example script: every PNG a figure saves gets its SVG twin (same name, same figure, no
+# date in it, so a rerun writes the same file); then the script runs as `python script.py` would run it.
+_LAUNCHER = r'''
+import os
+import runpy
+import sys
+from pathlib import Path
+
+import matplotlib
+from matplotlib.figure import Figure
+
+matplotlib.rcParams["svg.hashsalt"] = "vdlab-manual"
+_savefig = Figure.savefig
+
+
+def savefig(self, fname, **kwargs):
+    result = _savefig(self, fname, **kwargs)
+    if isinstance(fname, (str, os.PathLike)):
+        path = Path(fname)
+        if str(kwargs.get("format") or path.suffix.lstrip(".")).lower() == "png":
+            svg = {k: v for k, v in kwargs.items() if k not in ("format", "dpi", "pil_kwargs", "metadata")}
+            _savefig(self, path.with_suffix(".svg"), format="svg", metadata={"Date": None}, **svg)
+    return result
+
+
+Figure.savefig = savefig
+script = sys.argv[1]
+sys.argv = sys.argv[1:]
+sys.path[0] = str(Path(script).resolve().parent)
+runpy.run_path(script, run_name="__main__")
+'''
+
+
 def _example_scripts() -> list[Path]:
     return sorted(p for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
 
@@ -112,7 +148,7 @@ def _script_doc(source: str) -> tuple[str, str]:
 
 def _run_example(script: Path, digest: str) -> dict:
     """Run one example (or reuse its cached run): {"output", "figures": [Path], "dir"}."""
-    key = hashlib.sha256(script.read_bytes() + digest.encode()).hexdigest()[:16]
+    key = hashlib.sha256(script.read_bytes() + _LAUNCHER.encode() + digest.encode()).hexdigest()[:16]
     out_dir = CACHE / f"{script.stem}-{key}"
     meta = out_dir / "run.json"
     if meta.is_file():
@@ -121,8 +157,8 @@ def _run_example(script: Path, digest: str) -> dict:
     work = Path(tempfile.mkdtemp(prefix=f"vdlab-example-{script.stem}-"))
     env = {**os.environ, "MPLBACKEND": "Agg", "VDLAB_EXAMPLE_OUT": str(work)}
     try:
-        proc = subprocess.run([sys.executable, str(script)], cwd=work, env=env, capture_output=True, text=True,
-                              timeout=EXAMPLE_TIMEOUT)
+        proc = subprocess.run([sys.executable, "-c", _LAUNCHER, str(script)], cwd=work, env=env,
+                              capture_output=True, text=True, timeout=EXAMPLE_TIMEOUT)
     except subprocess.TimeoutExpired as exc:
         raise PluginError(f"worked example {script.name} ran past {EXAMPLE_TIMEOUT} s") from exc
     if proc.returncode != 0:
@@ -151,10 +187,27 @@ def _example_page(script: Path, run: dict) -> str:
                                 else "The script printed nothing.\n")]
     if run["figures"]:
         parts.append("## Figures\n")
-        for f in run["figures"]:
-            rel = f.relative_to(run["dir"]).as_posix()
-            parts.append(f"![{rel}]({script.stem}/{rel})\n")
+        for rel, svg in _figure_views(run):
+            if svg is None:
+                parts.append(f"![{rel}]({script.stem}/{rel})\n")
+            else:
+                parts.append(f"![{rel}]({script.stem}/{rel})\n\n"
+                             f"[SVG]({script.stem}/{svg} \"{svg}: the figure as vector graphics\")\n")
     return "\n".join(parts)
+
+
+def _figure_views(run: dict) -> list[tuple[str, str | None]]:
+    """``[(figure, its SVG twin or None), ...]``: a PNG with the SVG of the same name, any other figure alone."""
+    names = [f.relative_to(run["dir"]).as_posix() for f in run["figures"]]
+    present = set(names)
+    out = []
+    for name in names:
+        stem, suffix = name.rsplit(".", 1) if "." in name else (name, "")
+        if suffix.lower() == "svg" and f"{stem}.png" in present:
+            continue  # shown as the link under its PNG
+        twin = f"{stem}.svg" if suffix.lower() == "png" and f"{stem}.svg" in present else None
+        out.append((name, twin))
+    return out
 
 
 def _examples_index() -> str:

@@ -13,6 +13,7 @@ import math
 import re
 from pathlib import Path
 from types import SimpleNamespace
+from xml.etree import ElementTree
 
 import pytest
 
@@ -653,6 +654,20 @@ def test_a_missing_bibliography_anchor_fails_the_strict_build(tmp_path, monkeypa
         build_citing("wong-2009")  # an anchor no entry has
 
 
+def test_every_png_figure_has_an_svg_twin(site):
+    pngs = sorted(p for p in site.rglob("*.png") if "assets" not in p.relative_to(site).parts)
+    scripts = sorted(p for p in (DOCS / "examples").glob("*.py") if not p.name.startswith("_"))
+    assert len(pngs) >= len(scripts)
+    for png in pngs:
+        svg = png.with_suffix(".svg")
+        assert svg.is_file(), f"{png.relative_to(site)} has no SVG beside it"
+        assert ElementTree.parse(svg).getroot().tag == "{http://www.w3.org/2000/svg}svg", svg
+    for page in sorted(site.rglob("*.html")):
+        html = page.read_text(encoding="utf-8")
+        for src in re.findall(r'<img[^>]* src="([^"]+\.png)"', html):
+            assert f'href="{src[:-4]}.svg"' in html, f"{page.relative_to(site)}: {src} without its SVG link"
+
+
 def test_a_failing_example_fails_and_a_good_one_is_embedded(tmp_path, monkeypatch):
     from mkdocs.exceptions import PluginError
 
@@ -663,9 +678,12 @@ def test_a_failing_example_fails_and_a_good_one_is_embedded(tmp_path, monkeypatc
                     'print("hello from the example")\nplt.plot([0, 1])\nplt.savefig("figure.png")\n',
                     encoding="utf-8")
     run = hooks._run_example(good, "digest")
-    assert "hello from the example" in run["output"] and [f.name for f in run["figures"]] == ["figure.png"]
+    assert "hello from the example" in run["output"]
+    assert [f.name for f in run["figures"]] == ["figure.png", "figure.svg"]  # the launcher saved the SVG twin
+    assert ElementTree.parse(run["figures"][1]).getroot().tag == "{http://www.w3.org/2000/svg}svg"
     page = hooks._example_page(good, run)
     assert page.startswith("# A good example") and "![figure.png](good/figure.png)" in page
+    assert "[SVG](good/figure.svg" in page and "![figure.svg]" not in page  # a link under the PNG, not a 2nd image
     assert hooks._run_example(good, "digest")["output"] == run["output"]  # cached
     bad = tmp_path / "bad.py"
     bad.write_text("raise RuntimeError('this example is broken')\n", encoding="utf-8")
