@@ -13,12 +13,14 @@ import math
 import re
 from pathlib import Path
 from types import SimpleNamespace
+from xml.etree import ElementTree
 
 import pytest
 
 mkdocs = pytest.importorskip("mkdocs", reason="the docs dependencies (mkdocs, mkdocs-material) are not installed")
 pytest.importorskip("material", reason="mkdocs-material is not installed")
 pytest.importorskip("mathjax", reason="django-static-mathjax (local MathJax) is not installed")
+pytest.importorskip("mkdocstrings_handlers.python", reason="mkdocstrings-python is not installed")
 
 import vdlab  # noqa: E402
 from vdlab import docs_gen  # noqa: E402
@@ -43,7 +45,8 @@ def site(tmp_path_factory) -> Path:
 
 def test_site_builds_offline(site):
     for page in ("index.html", "getting-started.html", "vehicle-data.html", "channels.html", "maneuvers.html",
-                 "models.html", "cli.html", "validation.html", "model/body.html", "theory/braking.html", "exercises/tires.html"):
+                 "models.html", "cli.html", "validation.html", "model/body.html", "theory/braking.html",
+                 "exercises/tires.html", "bibliography.html", "api/vdlab.html", "api/analysis/braking.html"):
         assert (site / page).is_file(), page
     assert (site / "assets" / "mathjax" / "tex-svg-full.js").is_file()
     assert (site / "search" / "search_index.js").is_file()  # the offline plugin's search index
@@ -76,6 +79,188 @@ def test_built_channel_page_lists_every_channel(site):
     html = (site / "channels.html").read_text(encoding="utf-8")
     for c in CHANNELS:
         assert f"<code>{c.name}</code>" in html, c.name
+
+
+def _text(html: str) -> str:
+    """What a reader sees of an HTML fragment: tags dropped, entities decoded, white space collapsed."""
+    return " ".join(html_lib.unescape(re.sub(r"<[^>]+>", " ", html)).split())
+
+
+def _squashed(text: str) -> str:
+    """``text`` without white space: what is compared between a source string and a page's text."""
+    return "".join(text.split())
+
+
+def _plain(text: str) -> str:
+    """A help string or docstring line as the page shows it (code backticks dropped), white space dropped."""
+    return _squashed(text.replace("`", ""))
+
+
+# ------------------------------------------------------------------ API reference
+
+def _api_pages(site) -> dict[str, str]:
+    return {str(p.relative_to(site)): p.read_text(encoding="utf-8") for p in sorted((site / "api").rglob("*.html"))}
+
+
+def _ids(html: str) -> set[str]:
+    return set(re.findall(r'\sid="([^"]+)"', html))
+
+
+def _heading(html: str, anchor: str) -> str:
+    """The name the heading with the id ``anchor`` shows (its labels and permalink sign dropped)."""
+    m = re.search(rf'<h\d id="{re.escape(anchor)}"[^>]*>(.*?)</h\d>', html, re.DOTALL)
+    if not m:
+        return ""
+    inner = re.sub(r'<span class="doc doc-labels">.*?</span>|<a [^>]*class="headerlink".*?</a>', "", m.group(1),
+                   flags=re.DOTALL)
+    return _text(inner)
+
+
+def test_api_reference_documents_every_public_name(site):
+    import inspect
+
+    pages = _api_pages(site)
+    ids = set().union(*(_ids(h) for h in pages.values()))
+    package_page = pages["api/vdlab.html"]
+    shown = _squashed(_text(package_page))
+    assert len(vdlab.__all__) >= 10
+    for name in vdlab.__all__:
+        obj = getattr(vdlab, name)
+        if inspect.isclass(obj) or inspect.isfunction(obj):
+            where = f"{obj.__module__}.{obj.__qualname__}"
+            doc = inspect.getdoc(obj).strip().splitlines()[0]
+            assert _plain(doc)[:40] in shown, f"vdlab.{name}: its docstring is not shown"
+        else:  # a value: documented where vdlab takes it from
+            where = next((i for i in _ids(package_page) if i.endswith("." + name)), "")
+        assert _heading(package_page, where) == f"vdlab.{name}", f"vdlab.{name}: no entry under its name"
+    result = inspect.getdoc(__import__("vdlab.sim.result", fromlist=["Result"]).Result).splitlines()[0]
+    assert "vdlab.sim.result.Result" in ids and _plain(result)[:40] in shown
+    for name in __import__("vdlab.tires", fromlist=["__all__"]).__all__:
+        assert f"vdlab.tires.{name}" in _ids(pages["api/tires.html"]), f"vdlab.tires.{name}"
+
+
+def _calculators() -> list[tuple[str, str]]:
+    """(module, function) for every public function of every module of vdlab.analysis (from the code)."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    import vdlab.analysis as analysis
+
+    out = []
+    modules = [analysis] + [importlib.import_module(f"{analysis.__name__}.{m.name}")
+                            for m in pkgutil.iter_modules(analysis.__path__) if not m.name.startswith("_")]
+    for module in modules:
+        names = getattr(module, "__all__", None) or [n for n in vars(module) if not n.startswith("_")]
+        for name in names:
+            obj = getattr(module, name)
+            if inspect.isfunction(obj) and obj.__module__ == module.__name__:
+                out.append((module.__name__, name))
+    return out
+
+
+def test_api_reference_documents_every_theory_calculator(site):
+    pages = _api_pages(site)
+    calculators = _calculators()
+    assert len({m for m, _ in calculators}) >= 10 and len(calculators) > 80
+    for module, name in calculators:
+        page = "api/analysis/index.html" if module == "vdlab.analysis" else \
+            f"api/analysis/{module.rsplit('.', 1)[1]}.html"
+        assert page in pages, f"{module} has no page in the API reference ({page})"
+        assert f"{module}.{name}" in _ids(pages[page]), f"{module}.{name} is not documented on {page}"
+        assert _heading(pages[page], f"{module}.{name}") == name, f"{module}.{name} is not named on {page}"
+
+
+def test_api_docstrings_render_as_markdown(site):
+    pages = _api_pages(site)
+    for page, html in pages.items():
+        text = _text(html)
+        assert ":func:`" not in text and ":class:`" not in text and ":mod:`" not in text, page
+        assert ".. math::" not in text, page
+    braking = pages["api/analysis/braking.html"]
+    assert 'class="arithmatex"' in braking  # the module's .. math:: block is display math
+    assert "<table>" in pages["api/analysis/index.html"]  # the package's module table
+
+
+# ------------------------------------------------------------------ command line page
+
+def _live_commands():
+    """(path, command, context) for vdlab and every command below it, walked here from the Typer app."""
+    import typer
+
+    from vdlab import cli
+
+    main = typer.main.get_command(cli.app)
+    out = []
+
+    def walk(cmd, ctx):
+        out.append((ctx.command_path, cmd, ctx))
+        for name, sub in getattr(cmd, "commands", {}).items():
+            walk(sub, sub.context_class(sub, info_name=name, parent=ctx))
+
+    walk(main, main.context_class(main, info_name="vdlab"))
+    return out
+
+
+def _cli_sections(html: str) -> dict[str, str]:
+    heads = list(re.finditer(r'<h[23] id="(vdlab[\w-]*)"', html))
+    return {m.group(1): html[m.start(): heads[k + 1].start() if k + 1 < len(heads) else len(html)]
+            for k, m in enumerate(heads)}
+
+
+def test_cli_page_shows_every_command_and_option_help(site):
+    html = (site / "cli.html").read_text(encoding="utf-8")
+    sections = _cli_sections(html)
+    commands = _live_commands()
+    assert len(commands) > 20
+    subcommands = [path for path, _c, _x in commands if path.count(" ") == 2]
+    assert "vdlab assignment make" in subcommands and "vdlab tire show" in subcommands
+    options = 0
+    for path, cmd, ctx in commands:
+        anchor = path.replace(" ", "-")
+        assert anchor in sections, f"{path}: no section on cli.html"
+        text = _squashed(_text(sections[anchor]))
+        usage = _squashed(cmd.get_usage(ctx).removeprefix("Usage:"))
+        assert usage in text, f"{path}: usage line {usage!r} missing"
+        for paragraph in re.split(r"\n\s*\n", cmd.help or ""):
+            assert _plain(paragraph) in text, f"{path}: help text {paragraph[:60]!r} missing"
+        for param in cmd.params:
+            if getattr(param, "hidden", False):
+                continue
+            options += 1
+            assert param.opts[0] in text, f"{path}: {param.opts[0]} missing"
+            assert _plain(param.help or "") in text, f"{path} {param.opts[0]}: help {param.help!r} missing"
+            if param.param_type_name == "option" and param.show_default and param.default not in (None, False, [],
+                                                                                                  ()):
+                record = param.get_help_record(ctx)[1]
+                shown = re.search(r"\[default: ([^;\]]+)", record)
+                if shown:
+                    assert _squashed(f"default: {shown.group(1)}") in text, f"{path} {param.opts[0]}: default"
+    assert options > 60
+
+
+# ------------------------------------------------------------------ bibliography
+
+def _bibliography_links(html: str) -> list[str]:
+    return re.findall(r'href="(?:\.\./)*bibliography\.html#([^"]+)"', html)
+
+
+def test_theory_and_model_pages_cite_the_bibliography(site):
+    entries = _ids((site / "bibliography.html").read_text(encoding="utf-8"))
+    for key in ("gillespie-1992", "wong-2008", "pacejka-2012", "milliken-1995", "dugoff-1970", "bosch-handbook",
+                "aparicio-2009", "iso-8855", "iso-4138", "iso-8608", "iso-2631-1", "un-r13-h", "fmvss-126"):
+        assert key in entries, key
+    theory = sorted((DOCS / "theory").glob("*.md"))
+    assert len(theory) >= 7
+    for page in theory:
+        html = (site / "theory" / page.with_suffix(".html").name).read_text(encoding="utf-8")
+        assert _bibliography_links(html), f"theory/{page.name} cites no bibliography entry"
+    cited = 0
+    for page in sorted(site.rglob("*.html")):
+        for anchor in _bibliography_links(page.read_text(encoding="utf-8")):
+            cited += 1
+            assert anchor in entries, f"{page.relative_to(site)} links bibliography.html#{anchor}, which is not there"
+    assert cited >= 40
 
 
 # ------------------------------------------------------------------ generated tables
@@ -446,6 +631,43 @@ def test_a_broken_link_fails_the_strict_build(tmp_path):
         build(config)
 
 
+def test_a_missing_bibliography_anchor_fails_the_strict_build(tmp_path, monkeypatch):
+    from mkdocs.commands.build import build
+    from mkdocs.config import load_config
+    from mkdocs.exceptions import Abort
+
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    (docs / "bibliography.md").write_text("# Bibliography\n\n**[Wong 2008]** Theory of Ground Vehicles.\n"
+                                          "{#wong-2008}\n", encoding="utf-8")
+
+    def build_citing(anchor):
+        (docs / "index.md").write_text(f"# Home\n\nAs [Wong](bibliography.md#{anchor}) shows.\n", encoding="utf-8")
+        config = load_config(str(ROOT / "mkdocs.yml"), docs_dir=str(docs), site_dir=str(tmp_path / "site"),
+                             nav=[{"Home": "index.md"}, {"Bibliography": "bibliography.md"}], strict=True)
+        # no worked examples here: their pages link theory pages this small site does not have
+        monkeypatch.setattr(config.plugins["docs/hooks.py"], "_example_scripts", list)
+        build(config)
+
+    build_citing("wong-2008")  # the entry's anchor: builds
+    with pytest.raises(Abort):
+        build_citing("wong-2009")  # an anchor no entry has
+
+
+def test_every_png_figure_has_an_svg_twin(site):
+    pngs = sorted(p for p in site.rglob("*.png") if "assets" not in p.relative_to(site).parts)
+    scripts = sorted(p for p in (DOCS / "examples").glob("*.py") if not p.name.startswith("_"))
+    assert len(pngs) >= len(scripts)
+    for png in pngs:
+        svg = png.with_suffix(".svg")
+        assert svg.is_file(), f"{png.relative_to(site)} has no SVG beside it"
+        assert ElementTree.parse(svg).getroot().tag == "{http://www.w3.org/2000/svg}svg", svg
+    for page in sorted(site.rglob("*.html")):
+        html = page.read_text(encoding="utf-8")
+        for src in re.findall(r'<img[^>]* src="([^"]+\.png)"', html):
+            assert f'href="{src[:-4]}.svg"' in html, f"{page.relative_to(site)}: {src} without its SVG link"
+
+
 def test_a_failing_example_fails_and_a_good_one_is_embedded(tmp_path, monkeypatch):
     from mkdocs.exceptions import PluginError
 
@@ -456,9 +678,12 @@ def test_a_failing_example_fails_and_a_good_one_is_embedded(tmp_path, monkeypatc
                     'print("hello from the example")\nplt.plot([0, 1])\nplt.savefig("figure.png")\n',
                     encoding="utf-8")
     run = hooks._run_example(good, "digest")
-    assert "hello from the example" in run["output"] and [f.name for f in run["figures"]] == ["figure.png"]
+    assert "hello from the example" in run["output"]
+    assert [f.name for f in run["figures"]] == ["figure.png", "figure.svg"]  # the launcher saved the SVG twin
+    assert ElementTree.parse(run["figures"][1]).getroot().tag == "{http://www.w3.org/2000/svg}svg"
     page = hooks._example_page(good, run)
     assert page.startswith("# A good example") and "![figure.png](good/figure.png)" in page
+    assert "[SVG](good/figure.svg" in page and "![figure.svg]" not in page  # a link under the PNG, not a 2nd image
     assert hooks._run_example(good, "digest")["output"] == run["output"]  # cached
     bad = tmp_path / "bad.py"
     bad.write_text("raise RuntimeError('this example is broken')\n", encoding="utf-8")
