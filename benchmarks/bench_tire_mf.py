@@ -5,7 +5,11 @@ inputs that change every iteration (load, slip, slip angle, camber, speed), and
 sums the forces so the work cannot be optimised away: tire by tire through
 ``mf_forces``, and four at once through the lane kernels ``mf_forces_lanes``
 (every output) and ``mf_forces_lanes_xy`` (the vehicle loop's forces and
-moments). Compilation happens before timing. Run::
+moments). Compilation happens before timing. It also checks that LLVM's loop
+vectorizer turned the four lanes into packed arithmetic (packed double
+divisions, ``divpd``, appear only then; a branch, a library call or
+``x ** 2`` brought back into the kernel falls back to scalar code four times
+slower) and exits with status 1 when it did not. Run::
 
     .venv/bin/python benchmarks/bench_tire_mf.py [iterations]
 """
@@ -93,6 +97,13 @@ def best_of(fn, *args, repeat=5):
     return min(times)
 
 
+def lanes_are_vectorized() -> bool:
+    """Whether the machine code of the forces-only lane kernel has packed double divisions."""
+    fresh = jit(cache=False)(mf_forces_lanes_xy.py_func)  # compiled here: cached code keeps no assembly
+    fresh(np.zeros(LANE_SIZE))
+    return "divpd" in fresh.inspect_asm(fresh.signatures[0])
+
+
 def main(n: int = 200_000) -> None:
     p = pack_mf(read_tir(TIR))
     out = np.zeros(TIRE_NOUT)
@@ -102,7 +113,7 @@ def main(n: int = 200_000) -> None:
     inputs_only_loop(10)
     t_inputs = best_of(inputs_only_loop, n)
     print(f"iterations: {n}, four tires each; inputs alone {t_inputs / n * 1e9:.1f} ns per iteration (subtracted)")
-    for label, fn, args in (("tire by tire, mf_forces          ", four_tire_loop, (p, n, out)),
+    for label, fn, args in (("tire by tire, mf_forces (one lane)", four_tire_loop, (p, n, out)),
                             ("four lanes, mf_forces_lanes      ", four_lane_loop, (p, n, False)),
                             ("four lanes, forces only (_xy)    ", four_lane_loop, (p, n, True))):
         per_eval = (best_of(fn, *args) - t_inputs) / n * 1e9
@@ -111,3 +122,6 @@ def main(n: int = 200_000) -> None:
 
 if __name__ == "__main__":
     main(int(sys.argv[1]) if len(sys.argv) > 1 else 200_000)
+    vectorized = lanes_are_vectorized()
+    print(f"lane kernel in packed vector instructions: {'yes' if vectorized else 'NO (scalar code)'}")
+    sys.exit(0 if vectorized else 1)

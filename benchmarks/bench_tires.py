@@ -2,11 +2,12 @@
 
 A compiled loop evaluates four tires per iteration with inputs that change
 every iteration (so nothing is hoisted); the loop is compiled and warmed up
-before timing. Three columns: the full kernel ``tire_forces`` and the
-forces-only path ``tire_forces_xy`` (Fx, Fy, Mz, Mx, mux, muy, Re), each
-called tire by tire, and the vehicle loop's call ``tire_forces_lanes_xy``,
-which takes the four tires at once from the lane block (for four Magic
-Formula tires one vector evaluation). Best of five timings of each. Run:
+before timing. Two columns: the one-point kernel ``tire_forces`` (every
+output) called tire by tire, and the vehicle loop's call
+``tire_forces_lanes_xy`` (the forces it reads), which takes the four tires at
+once from the lane block (for four Magic Formula tires one vector evaluation;
+a one-point Magic Formula call runs that lane kernel too, for one point).
+Best of five timings of each. Run:
 ``.venv/bin/python benchmarks/bench_tires.py``.
 """
 
@@ -22,14 +23,14 @@ from rich.table import Table
 from vdlab import tires
 from vdlab.jit import jit
 from vdlab.model.tires.common import LANE_SIZE, LANES, OUT_FX, OUT_FY, OUT_MZ, TIRE_NOUT, lane_output, set_lane_inputs
-from vdlab.model.tires.kernel import load_tire_lanes, tire_forces, tire_forces_lanes_xy, tire_forces_xy
+from vdlab.model.tires.kernel import load_tire_lanes, tire_forces, tire_forces_lanes_xy
 
 TIR = Path(__file__).resolve().parents[1] / "src/vdlab/library/tires/MagicFormula61_Parameters.tir"
 
 
 @jit
-def four_tire_loop(model_id, p, n, pressure, forces_only):
-    """n iterations of four evaluations with varying inputs (full kernel, or the loop's forces-only path)."""
+def four_tire_loop(model_id, p, n, pressure):
+    """n iterations of four one-point evaluations with varying inputs."""
     out = np.zeros(TIRE_NOUT)
     acc = 0.0
     for i in range(n):
@@ -38,10 +39,7 @@ def four_tire_loop(model_id, p, n, pressure, forces_only):
             fz = 3000.0 + 500.0 * w + 1000.0 * s
             kappa = 0.2 * s - 0.1
             alpha = 0.1 * s - 0.05 + 0.01 * w
-            if forces_only:
-                tire_forces_xy(model_id, p, fz, kappa, alpha, 0.01, 20.0, 66.0, pressure, 1.0, out)
-            else:
-                tire_forces(model_id, p, fz, kappa, alpha, 0.01, 20.0, 66.0, pressure, 1.0, out)
+            tire_forces(model_id, p, fz, kappa, alpha, 0.01, 20.0, 66.0, pressure, 1.0, out)
             acc += out[OUT_FX] + out[OUT_FY] + out[OUT_MZ]
     return acc
 
@@ -74,10 +72,10 @@ def _best(fn, *args, n, repeat=5) -> float:
     return best / n * 1e9
 
 
-def best_ns(model_id, p, n, pressure, forces_only, repeat=5) -> float:
+def best_ns(model_id, p, n, pressure, repeat=5) -> float:
     """Smallest time of ``repeat`` runs of :func:`four_tire_loop` per iteration [ns]."""
-    four_tire_loop(model_id, p, 10, pressure, forces_only)  # compile / warm up
-    return _best(four_tire_loop, model_id, p, n, pressure, forces_only, n=n, repeat=repeat)
+    four_tire_loop(model_id, p, 10, pressure)  # compile / warm up
+    return _best(four_tire_loop, model_id, p, n, pressure, n=n, repeat=repeat)
 
 
 def best_lane_ns(model_id, p, n, pressure, repeat=5) -> float:
@@ -95,19 +93,15 @@ def main(n: int = 200_000) -> None:
     table.add_column("model")
     table.add_column("ns / 4 tires", justify="right")
     table.add_column("ratio to dugoff", justify="right")
-    table.add_column("forces only (xy)", justify="right")
-    table.add_column("xy / full", justify="right")
     table.add_column("vehicle's four-tire call", justify="right")
-    table.add_column("call / xy", justify="right")
+    table.add_column("call / one-point", justify="right")
     base = None
     for tm in models:
         p = np.array(tm.p)
-        ns = best_ns(tm.model_id, p, n, tm.pressure, False)
-        ns_xy = best_ns(tm.model_id, p, n, tm.pressure, True)
+        ns = best_ns(tm.model_id, p, n, tm.pressure)
         ns_lanes = best_lane_ns(tm.model_id, p, n, tm.pressure)
         base = base or ns
-        table.add_row(tm.name, f"{ns:.0f}", f"{ns / base:.2f}", f"{ns_xy:.0f}", f"{ns_xy / ns:.2f}",
-                      f"{ns_lanes:.0f}", f"{ns_lanes / ns_xy:.2f}")
+        table.add_row(tm.name, f"{ns:.0f}", f"{ns / base:.2f}", f"{ns_lanes:.0f}", f"{ns_lanes / ns:.2f}")
     Console().print(table)
 
 

@@ -28,7 +28,7 @@ from vdlab.model.tires import kernel as _kernel
 from vdlab.model.tires.common import (
     OUT_FX, OUT_FY, OUT_KXK, OUT_KYA, OUT_MUX, OUT_MUY, OUT_MX, OUT_MY, OUT_MZ,
     OUT_RE, OUT_SIGMA_X, OUT_SIGMA_Y, OUT_TRAIL, TIRE_DUGOFF, TIRE_MF,
-    TIRE_MODEL_NAMES, TIRE_PACEJKA89,
+    TIRE_MODEL_NAMES, TIRE_PACEJKA89, coefficients,
 )
 from vdlab.model.tires.dugoff import pack_dugoff
 from vdlab.model.tires.pacejka89 import A_1987, B_1987, C_1987, N_A, N_B, N_C, pack_pacejka89
@@ -302,12 +302,14 @@ def evaluate(tire: TireModel, fz, kappa, alpha, gamma=0.0, vx=None, omega=None,
         raise InputError([Problem("evaluate", "input shapes do not broadcast: " + ", ".join(
             f"{n}{x.shape}" for n, x in zip(("fz", "kappa", "alpha", "gamma", "vx", "pressure",
                                              "mu", "omega"), parts)), None)]) from None
-    flat = [np.ascontiguousarray(np.broadcast_to(x, shape)).ravel() for x in parts]
+    # fresh writeable copies, and read-only coefficients as the vehicle loop holds them: one compiled
+    # signature of the kernel for every call, whichever inputs were broadcast
+    flat = [np.array(np.broadcast_to(x, shape), dtype=np.float64).ravel() for x in parts]
     if om is None:
         # free rolling plus slip: omega Re = vx - v_sx = vx + kappa |vx| (forwards and backwards), Re ~ R0 here
         flat.append((flat[4] + flat[1] * np.abs(flat[4])) / tire.unloaded_radius)
     fz_f, k_f, a_f, g_f, vx_f, p_f, mu_f, om_f = flat
-    res = _kernel.tire_evaluate(tire.model_id, tire.p, fz_f, k_f, a_f, g_f, vx_f, om_f,
+    res = _kernel.tire_evaluate(tire.model_id, coefficients(tire.p), fz_f, k_f, a_f, g_f, vx_f, om_f,
                                 p_f, mu_f)
     if not np.isfinite(res).all():
         i = int(np.argwhere(~np.isfinite(res).all(axis=1))[0, 0])

@@ -138,7 +138,7 @@ def initial_state(model, initial_speed: float = 0.0, initial_gear: int = 0, inpu
     unknown too, found so that the car accelerates as the driver intends: the integral
     then holds the bias of its speed loop, as it does in a steady state.
     """
-    from vdlab.model.tires.kernel import tire_forces
+    from vdlab.model.tires.kernel import tire_point
 
     P = model.P
     road = model.road if road is None else pack_road(road)
@@ -157,10 +157,9 @@ def initial_state(model, initial_speed: float = 0.0, initial_gear: int = 0, inpu
     direction = (np.cos(yaw0) / norm, np.sin(yaw0) / norm, grade / norm)  # along the road surface
     sloped = abs(grade) > 1e-9 or abs(cross) > 1e-9
     x[X_U] = v0
-    out = np.zeros(TIRE_NOUT)
     for i in range(4):
-        tire_forces(model.tire_model[i], model.tire_p[i], P[P_STATIC_LOAD + i], 0.0, 0.0, 0.0, v0, 0.0, 0.0,
-                    1.0, out)
+        out = tire_point(model.tire_model[i], model.tire_p[i], P[P_STATIC_LOAD + i], 0.0, 0.0, 0.0, v0, 0.0, 0.0,
+                         1.0)
         x[X_OMEGA + i] = v0 / out[OUT_RE]  # free rolling ω = v / R_e
     x[X_ABS:X_ABS + 4] = 1.0
     x[X_ENGINE_SPEED] = P[P_IDLE_SPEED]

@@ -30,7 +30,7 @@ import numpy as np
 
 from vdlab.model.powertrain import ENGINE_CURVE_SIZE, pack_full_load_curve
 from vdlab.model.state import N_WHEELS, WHEELS
-from vdlab.model.tires.common import OUT_KXK, OUT_KYA, OUT_MUX, OUT_MUY, OUT_SIGMA_X, OUT_SIGMA_Y, TIRE_NOUT, \
+from vdlab.model.tires.common import OUT_KXK, OUT_KYA, OUT_MUX, OUT_MUY, OUT_SIGMA_X, OUT_SIGMA_Y, \
     TIRE_NPAR
 from vdlab.params.derived import G, drag_line, tire_values
 
@@ -221,7 +221,7 @@ def pack_vehicle(vehicle) -> VehicleModel:
     """Pack a validated :class:`vdlab.Vehicle` into a :class:`VehicleModel`."""
     from vdlab.model.contact import flat_road
     from vdlab.model.powertrain import DRIVE_CODES, driveline_wheel_inertia, front_torque_share
-    from vdlab.model.tires.kernel import tire_forces
+    from vdlab.model.tires.kernel import tire_point
     from vdlab.tires import from_params
 
     d = vehicle.data
@@ -244,7 +244,6 @@ def pack_vehicle(vehicle) -> VehicleModel:
     tire_p = np.zeros((N_WHEELS, TIRE_NPAR))
     tire_model = np.zeros(N_WHEELS, dtype=np.int64)
     r = np.zeros((N_WHEELS, 3))
-    out = np.zeros(TIRE_NOUT)
     for w, name in enumerate(WHEELS):
         front = name[0] == "f"
         side = 1.0 if name[1] == "l" else -1.0
@@ -281,7 +280,7 @@ def pack_vehicle(vehicle) -> VehicleModel:
         put("tire_mirror", -1.0 if tm.side and tm.side != ("left" if side > 0 else "right") else 1.0, w)
         # low-speed damping: critical damping of the tire's slip spring C/σ; longitudinally with the
         # wheel's equivalent mass I_w/R0² (the lighter mass on that spring), laterally the corner mass
-        tire_forces(tm.model_id, tm.p, fz0[w], 0.0, 0.0, 0.0, 10.0, 10.0 / r0, pressure, 1.0, out)
+        out = tire_point(tm.model_id, tm.p, fz0[w], 0.0, 0.0, 0.0, 10.0, 10.0 / r0, pressure, 1.0)
         corner_mass = fz0[w] / G
         sx, sy = max(out[OUT_SIGMA_X], 1e-3), max(out[OUT_SIGMA_Y], 1e-3)
         put("relaxation_x", sx, w)

@@ -209,8 +209,8 @@ def effective_rolling_radius(vehicle, wheel: str) -> float:
     and the lever arm of their torque balance I ω̇ = T − Fx R_e (:mod:`vdlab.model.wheels`).
     """
     from vdlab import tires
-    from vdlab.model.tires.common import OUT_RE, TIRE_NOUT
-    from vdlab.model.tires.kernel import tire_forces
+    from vdlab.model.tires.common import OUT_RE
+    from vdlab.model.tires.kernel import tire_point
 
     tm = tires.from_params(vehicle.data.tire.corner(wheel), vehicle.base_dir)
     g = vehicle.data.general
@@ -221,9 +221,8 @@ def effective_rolling_radius(vehicle, wheel: str) -> float:
     given = vehicle.data.tire.corner(wheel).pressure
     pressure = given if given is not None else tm.pressure
     # the one-tire kernel the vehicle's packing calls too (one compiled kernel for both), free rolling
-    out = np.zeros(TIRE_NOUT)
     vx = tm.reference_speed
-    tire_forces(tm.model_id, tm.p, fz, 0.0, 0.0, gamma, vx, vx / tm.unloaded_radius, pressure, 1.0, out)
+    out = tire_point(tm.model_id, tm.p, fz, 0.0, 0.0, gamma, vx, vx / tm.unloaded_radius, pressure, 1.0)
     return float(out[OUT_RE])
 
 

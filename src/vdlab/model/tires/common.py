@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from vdlab.jit import jit
 
 # model ids
@@ -71,6 +73,18 @@ LANE_MU = TIRE_NPAR + 7
 LANE_OUT = TIRE_NPAR + 8  # first output row (OUT_* follow in order)
 LANE_ROWS = LANE_OUT + TIRE_NOUT
 LANE_SIZE = LANE_ROWS * LANES
+
+
+def coefficients(p) -> np.ndarray:
+    """A read-only float64 copy of a coefficient vector, as the kernels get it from Python.
+
+    The vehicle loop holds its tires' coefficients read-only; handing the kernels read-only coefficients from
+    every Python caller too keeps one compiled signature of each (numba compiles a writeable and a read-only
+    array argument separately).
+    """
+    out = np.array(p, dtype=np.float64)
+    out.setflags(write=False)
+    return out
 
 
 @jit

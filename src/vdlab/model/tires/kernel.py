@@ -3,19 +3,16 @@
 ``tire_forces`` keeps the common kernel contract (see ``common.py``) with the
 model id in front; ``tire_evaluate`` runs it over 1-D input arrays.
 
-``tire_forces_xy`` (same arguments) is the path for the vehicle loop: it
-fills only the outputs the loop reads at every stage, ``XY_OUTPUTS`` = Fx,
-Fy, Mz, Mx, mux, muy and Re (the loop needs Re for the slip speed, mux and
-muy for the low-speed damping and Mx for the moment on the body), equal bit
-for bit to ``tire_forces``; the slip and cornering stiffnesses, trail,
-residual moment, relaxation lengths, My and the Magic Formula geometry are
-left at 0. The relaxation lengths at the static load come from
-``tire_forces`` once, when the vehicle is packed.
-
 ``tire_forces_lanes_xy`` is the vehicle loop's call: the four wheels at once
 through a lane block (``common.LANES``; coefficients loaded once per run by
-``load_tire_lanes``), the Magic Formula tires in one vector evaluation, the
-others tire by tire; equal bit for bit to ``tire_forces_xy``.
+``load_tire_lanes``). It fills the outputs the loop reads at every stage,
+``XY_OUTPUTS`` = Fx, Fy, Mz, Mx, mux, muy and Re (the loop needs Re for the
+slip speed, mux and muy for the low-speed damping and Mx for the moment on the
+body), equal bit for bit to ``tire_forces``: the Magic Formula tires in one
+vector evaluation (with their slip stiffnesses, trail and residual moment),
+the others tire by tire through their forces-only kernels. The relaxation
+lengths at the static load come from ``tire_forces`` once, when the vehicle is
+packed.
 
 The Magic Formula kernel lives in ``mf61.py``. Numba's on-disk cache does not
 track changes in called kernels of other modules: after editing a model
@@ -30,17 +27,16 @@ from vdlab.jit import jit
 from vdlab.model.tires.common import (
     LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_VX, LANES,
     OUT_FX, OUT_FY, OUT_MUX, OUT_MUY, OUT_MX, OUT_MZ, OUT_RE, TIRE_DUGOFF, TIRE_MF, TIRE_NOUT, TIRE_PACEJKA89,
-    load_lane,
+    coefficients, load_lane,
 )
 from vdlab.model.tires.dugoff import dugoff_forces, dugoff_forces_xy
 from vdlab.model.tires.pacejka89 import pacejka89_forces, pacejka89_forces_xy
 
-__all__ = ["tire_forces", "tire_forces_xy", "tire_forces_lanes_xy", "load_tire_lanes", "tire_evaluate",
-           "tire_evaluate_xy", "XY_OUTPUTS"]
+__all__ = ["tire_forces", "tire_point", "tire_forces_lanes_xy", "load_tire_lanes", "tire_evaluate", "XY_OUTPUTS"]
 
-from vdlab.model.tires.mf61 import mf_evaluate_into, mf_forces, mf_forces_lanes_xy, mf_forces_xy
+from vdlab.model.tires.mf61 import mf_evaluate_into, mf_forces, mf_forces_lanes_xy
 
-# the outputs tire_forces_xy fills (the others are 0)
+# the outputs the vehicle loop reads from tire_forces_lanes_xy (equal bit for bit to tire_forces)
 XY_OUTPUTS = (OUT_FX, OUT_FY, OUT_MZ, OUT_MX, OUT_MUX, OUT_MUY, OUT_RE)
 
 
@@ -53,13 +49,16 @@ def tire_forces(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_ro
         _closed_form_forces(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, False)
 
 
-@jit
-def tire_forces_xy(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
-    """``tire_forces`` restricted to ``XY_OUTPUTS`` (the rest of ``out`` is 0): the vehicle loop's path."""
-    if model_id == TIRE_MF:
-        mf_forces_xy(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out)
-    else:
-        _closed_form_forces(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, True)
+def tire_point(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road) -> np.ndarray:
+    """``tire_forces`` at one point, called from Python: a new float64[TIRE_NOUT] of the outputs.
+
+    The arguments are converted (the coefficients to a read-only copy, as the vehicle loop holds them, the
+    rest to int and float), so that every caller shares one compiled signature, whatever array it holds.
+    """
+    out = np.zeros(TIRE_NOUT)
+    tire_forces(int(model_id), coefficients(p), float(fz), float(kappa), float(alpha), float(gamma),
+                float(vx), float(omega), float(pressure), float(mu_road), out)
+    return out
 
 
 @jit
@@ -94,14 +93,14 @@ def load_tire_lanes(tire_p, lanes):
 
 @jit
 def tire_forces_lanes_xy(tire_model, tire_p, lanes, out):
-    """``tire_forces_xy`` for the four wheels, inputs and outputs in the lane block ``lanes``.
+    """The vehicle loop's tire forces (``XY_OUTPUTS``) of the four wheels, inputs and outputs in the lane block
+    ``lanes``.
 
     The Magic Formula wheels come from one vector evaluation of the four lanes
     (:func:`vdlab.model.tires.mf61.mf_forces_lanes_xy`, the coefficients
     loaded by :func:`load_tire_lanes`); the lanes of any other model are then
     overwritten wheel by wheel, with ``out`` (float64[TIRE_NOUT]) as scratch.
-    Equal bit for bit to ``tire_forces_xy``. (No one-tire Magic Formula call
-    here: one copy of that large kernel in the vehicle loop is enough.)
+    Equal bit for bit to ``tire_forces`` on ``XY_OUTPUTS``.
     """
     if tire_model[0] == TIRE_MF or tire_model[1] == TIRE_MF or tire_model[2] == TIRE_MF \
             or tire_model[3] == TIRE_MF:
@@ -116,19 +115,6 @@ def tire_forces_lanes_xy(tire_model, tire_p, lanes, out):
                             lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w], out, True)
         for k in range(TIRE_NOUT):
             lanes[(LANE_OUT + k) * LANES + w] = out[k]  # (lane_output's slot)
-
-
-@jit
-def tire_evaluate_xy(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road):
-    """``tire_forces_xy`` over 1-D arrays of equal length N; returns an (N, TIRE_NOUT) array."""
-    n = fz.shape[0]
-    res = np.zeros((n, TIRE_NOUT))
-    buf = np.zeros(TIRE_NOUT)
-    for i in range(n):
-        tire_forces_xy(model_id, p, fz[i], kappa[i], alpha[i], gamma[i], vx[i], omega[i],
-                       pressure[i], mu_road[i], buf)
-        res[i, :] = buf
-    return res
 
 
 @jit

@@ -45,18 +45,20 @@ PKY4 defaults to 2. Mx uses the same formula with the 6.1-only terms absent.
 Outputs beyond the common contract: ``MF_OUT_TWO_A`` (contact length 2a [m])
 and ``MF_OUT_RL`` (loaded radius [m]).
 
-``mf_forces_xy`` is the same kernel stopped after what the vehicle loop reads
-(Fx, Fy, Mz, Mx, mux, muy, Re): My (two powers), the relaxation lengths, the
-contact length and the loaded radius are skipped.
-
-``mf_forces_lanes_xy`` and ``mf_forces_lanes`` evaluate four tires at once
-from a lane block (``common.LANES``), equal bit for bit to the one-tire
-kernels. The forces part ``_mf_forces`` is written for the loop vectorizer:
-no branches (both the MF 6.1 and 5.2 terms and the camber-free Fy0 are
-computed and selected; an unloaded tire is evaluated at FNOMIN and its
-outputs zeroed), no coefficient read inside a select, no ``x ** 2``, and the
-elementary functions of :mod:`vdlab.model.tires.elementary` (inlined
-arithmetic instead of C-library calls). ``_mf_extras`` (My, relaxation
+There is one compiled copy of the Magic Formula: the lane kernel
+``mf_forces_lanes_xy`` evaluates four tires at once from a lane block
+(``common.LANES``) and writes what the vehicle loop reads (Fx, Fy, Mz, Mx,
+mux, muy, Re) with the slip stiffnesses, trail and residual moment;
+``mf_forces_lanes`` adds ``_mf_extras`` (My, relaxation lengths, contact
+length, loaded radius) lane by lane, and the one-point ``mf_forces`` and the
+array ``mf_evaluate_into`` go through it. (Numba re-optimizes every compiled
+caller together with what it calls, so each further copy of this large kernel
+costs its full compile time again.) The forces part ``_mf_forces`` is written
+for the loop vectorizer: no branches (both the MF 6.1 and 5.2 terms and the
+camber-free Fy0 are computed and selected; an unloaded tire is evaluated at
+FNOMIN and its outputs zeroed), no coefficient read inside a select, no
+``x ** 2``, and the elementary functions of :mod:`vdlab.model.tires.elementary`
+(inlined arithmetic instead of C-library calls). ``_mf_extras`` (My, relaxation
 lengths, geometry) stays scalar.
 """
 
@@ -73,10 +75,10 @@ from vdlab.model.tires import elementary as em
 from vdlab.model.tires.common import (
     LANE_ALPHA, LANE_FZ, LANE_GAMMA, LANE_KAPPA, LANE_MU, LANE_OMEGA, LANE_OUT, LANE_PRESSURE, LANE_SIZE,
     LANE_VX, LANES, OUT_FX, OUT_FY, OUT_KXK, OUT_KYA, OUT_MUX, OUT_MUY, OUT_MX, OUT_MY, OUT_MZ, OUT_MZR, OUT_RE,
-    OUT_SIGMA_X, OUT_SIGMA_Y, OUT_TRAIL, TIRE_NOUT, TIRE_NPAR, lane_output, load_lane, set_lane_inputs,
+    OUT_SIGMA_X, OUT_SIGMA_Y, OUT_TRAIL, TIRE_NOUT, TIRE_NPAR, coefficients, lane_output, load_lane, set_lane_inputs,
 )
 
-__all__ = ["pack_mf", "mf_forces", "mf_forces_xy", "mf_forces_lanes", "mf_forces_lanes_xy", "mf_evaluate_into",
+__all__ = ["pack_mf", "mf_forces", "mf_forces_lanes", "mf_forces_lanes_xy", "mf_evaluate_into",
            "mf_evaluate", "mf_nominal", "MF_OUT_TWO_A", "MF_OUT_RL"]
 
 MF_OUT_TWO_A = 14  # contact patch length 2a [m] (A3.9 / Besselink eq. 9)
@@ -292,7 +294,7 @@ def _weight(b, c, e, x):
 
 @jit
 def mf_forces(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
-    """Magic Formula 6.1 / 5.2 forces and moments at one operating point.
+    """Magic Formula 6.1 / 5.2 forces and moments at one operating point (through the lane kernel).
 
     Parameters
     ----------
@@ -303,48 +305,37 @@ def mf_forces(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
     pressure [Pa] (<= 0: INFLPRES); mu_road : road friction scaling [-].
     out : float64[TIRE_NOUT]  written in place (see ``common`` and MF_OUT_*).
     """
-    _mf_forces(p, 0, 1, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, 0, 1, True)
-    _mf_extras(p, 0, 1, fz, gamma, vx, omega, pressure, out, 0, 1)
-
-
-@jit
-def mf_forces_xy(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
-    """:func:`mf_forces` restricted to what the vehicle loop reads: Fx, Fy, Mz, Mx, mux, muy, Re.
-
-    The same arithmetic as :func:`mf_forces` for those outputs (equal bit for
-    bit); My, the relaxation lengths, the contact length and the loaded radius
-    are skipped, and their slots (with Kxk, Kya, trail, Mzr) are left at 0.
-    """
-    _mf_forces(p, 0, 1, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, 0, 1, False)
-
-
-@jit(inline="always")
-def _forces_lanes(lanes, full):
-    """:func:`_mf_forces` over the four lanes (``full``: with Kxk, Kya, trail and Mzr)."""
+    lanes = np.zeros(LANE_SIZE)
     for w in range(LANES):
-        _mf_forces(lanes, w, LANES, lanes[LANE_FZ * LANES + w], lanes[LANE_KAPPA * LANES + w],
-                   lanes[LANE_ALPHA * LANES + w], lanes[LANE_GAMMA * LANES + w], lanes[LANE_VX * LANES + w],
-                   lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w],
-                   lanes, LANE_OUT * LANES + w, LANES, full)
+        load_lane(lanes, w, p)
+        set_lane_inputs(lanes, w, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road)
+    mf_forces_lanes(lanes)
+    for k in range(TIRE_NOUT):
+        out[k] = lane_output(lanes, 0, k)
 
 
 @jit
 def mf_forces_lanes_xy(lanes):
-    """:func:`mf_forces_xy` for the four tires of a lane block at once (layout: ``common.LANES``).
+    """Fx, Fy, Mz, Mx, mux, muy, Re, Kxk, Kya, trail and Mzr of the four tires of a lane block at once
+    (layout: ``common.LANES``); the other output slots are 0.
 
     Reads each lane's coefficients and inputs from ``lanes`` and writes its
-    outputs there, equal bit for bit to :func:`mf_forces_xy`. The compiler
-    runs the four lanes in one vector register: the kernel is branch-free,
-    its elementary functions are inlined arithmetic, and every value lives in
-    the one array, so the lanes are provably independent.
+    outputs there. The compiler runs the four lanes in one vector register:
+    the kernel is branch-free, its elementary functions are inlined
+    arithmetic, and every value lives in the one array, so the lanes are
+    provably independent.
     """
-    _forces_lanes(lanes, False)
+    for w in range(LANES):
+        _mf_forces(lanes, w, LANES, lanes[LANE_FZ * LANES + w], lanes[LANE_KAPPA * LANES + w],
+                   lanes[LANE_ALPHA * LANES + w], lanes[LANE_GAMMA * LANES + w], lanes[LANE_VX * LANES + w],
+                   lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w], lanes[LANE_MU * LANES + w],
+                   lanes, LANE_OUT * LANES + w, LANES)
 
 
 @jit
 def mf_forces_lanes(lanes):
-    """:func:`mf_forces` for the four lanes of ``lanes``: the forces vectorized, then the rest lane by lane."""
-    _forces_lanes(lanes, True)
+    """Every output of the four lanes of ``lanes``: the forces vectorized, then the rest lane by lane."""
+    mf_forces_lanes_xy(lanes)
     for w in range(LANES):
         _mf_extras(lanes, w, LANES, lanes[LANE_FZ * LANES + w], lanes[LANE_GAMMA * LANES + w],
                    lanes[LANE_VX * LANES + w], lanes[LANE_OMEGA * LANES + w], lanes[LANE_PRESSURE * LANES + w],
@@ -372,8 +363,8 @@ def _conditions(C, c0, cs, omega, pressure):
 
 
 @jit(inline="always")
-def _mf_forces(C, c0, cs, fz_in, kappa, alpha, gamma, vx, omega, pressure, mu_road, O, o0, os, full):
-    """Fx, Fy, Mz, Mx, mux, muy, Re (and with ``full`` Kxk, Kya, trail, Mzr) into ``O``; the other slots 0.
+def _mf_forces(C, c0, cs, fz_in, kappa, alpha, gamma, vx, omega, pressure, mu_road, O, o0, os):
+    """Fx, Fy, Mz, Mx, mux, muy, Re, Kxk, Kya, trail and Mzr into ``O``; the other slots 0.
 
     Coefficient k is ``C[c0 + cs k]``, output k goes to ``O[o0 + os k]``: a
     plain vector and ``out`` have cs = os = 1, a lane block its lane's offset
@@ -516,12 +507,12 @@ def _mf_forces(C, c0, cs, fz_in, kappa, alpha, gamma, vx, omega, pressure, mu_ro
     O[o0 + os * OUT_MZ] = mz if loaded else 0.0
     O[o0 + os * OUT_MX] = mx if loaded else 0.0
     O[o0 + os * OUT_MY] = 0.0
-    O[o0 + os * OUT_KXK] = kxk if loaded and full else 0.0
-    O[o0 + os * OUT_KYA] = kya if loaded and full else 0.0
+    O[o0 + os * OUT_KXK] = kxk if loaded else 0.0
+    O[o0 + os * OUT_KYA] = kya if loaded else 0.0
     O[o0 + os * OUT_MUX] = mux if loaded else 0.0
     O[o0 + os * OUT_MUY] = muy if loaded else 0.0
-    O[o0 + os * OUT_TRAIL] = trail if loaded and full else 0.0
-    O[o0 + os * OUT_MZR] = mzr if loaded and full else 0.0
+    O[o0 + os * OUT_TRAIL] = trail if loaded else 0.0
+    O[o0 + os * OUT_MZR] = mzr if loaded else 0.0
     O[o0 + os * OUT_SIGMA_X] = 0.0
     O[o0 + os * OUT_SIGMA_Y] = 0.0
     O[o0 + os * OUT_RE] = re if loaded else romega
@@ -531,7 +522,7 @@ def _mf_forces(C, c0, cs, fz_in, kappa, alpha, gamma, vx, omega, pressure, mu_ro
 
 @jit
 def _mf_extras(C, c0, cs, fz, gamma, vx, omega, pressure, O, o0, os):
-    """My, relaxation lengths, contact length and loaded radius (after :func:`_mf_forces` with ``full``).
+    """My, relaxation lengths, contact length and loaded radius (after :func:`_mf_forces`).
 
     Indexing as in :func:`_mf_forces`; reads Fx, Fy, Kxk and Kya from ``O``. Not vectorized (powers, branches):
     the vehicle loop does not use these outputs.
@@ -623,7 +614,7 @@ def mf_evaluate(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road) -> np.
     """
     args = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, dtype=np.float64))
                                  for a in (fz, kappa, alpha, gamma, vx, omega, pressure, mu_road)))
-    flat = [np.ascontiguousarray(a.ravel()) for a in args]
+    flat = [np.array(a, dtype=np.float64).ravel() for a in args]  # writeable copies: one compiled signature
     out = np.zeros((flat[0].shape[0], TIRE_NOUT))
-    mf_evaluate_into(np.ascontiguousarray(p, dtype=np.float64), *flat, out)
+    mf_evaluate_into(coefficients(p), *flat, out)
     return out
