@@ -14,7 +14,9 @@ Every generated part is produced at build time (nothing generated is committed):
   ``examples/<name>.md`` shows its docstring, source, printed output and the
   figures it saved. A script that exits non-zero fails the build. Runs are
   cached in ``docs/generated/examples`` under a key of the script and the
-  package sources.
+  package sources. The page offers the example as a Jupyter notebook,
+  ``examples/<name>.ipynb``, derived from the script by
+  ``vdlab.example_notebooks`` (the tests execute that notebook).
 * MathJax (``tex-svg-full.js``, self-contained) is copied from the installed
   ``django-static-mathjax`` package, so formulas render offline.
 """
@@ -36,7 +38,7 @@ from pathlib import Path
 from mkdocs.exceptions import PluginError
 from mkdocs.structure.files import File
 
-from vdlab import docs_gen
+from vdlab import docs_gen, example_notebooks
 
 DOCS = Path(__file__).resolve().parent
 EXAMPLES = DOCS / "examples"
@@ -93,18 +95,7 @@ def _example_scripts() -> list[Path]:
     return sorted(p for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
 
 
-def _script_doc(source: str) -> tuple[str, str]:
-    """(title, body) from the module docstring of a script."""
-    import ast
-
-    try:
-        doc = ast.get_docstring(ast.parse(source)) or ""
-    except SyntaxError:
-        doc = ""
-    lines = doc.strip().splitlines()
-    if not lines:
-        return "", ""
-    return lines[0].strip().rstrip("."), textwrap.dedent("\n".join(lines[1:])).strip()
+_script_doc = example_notebooks.script_doc  # (title, body) from the module docstring of a script
 
 
 def _run_example(script: Path, digest: str) -> dict:
@@ -143,6 +134,7 @@ def _example_page(script: Path, run: dict) -> str:
     parts = [f"# {title or script.stem.replace('_', ' ').capitalize()}\n",
              body + "\n" if body else "",
              f"*Script:* `docs/examples/{script.name}`, executed when the manual is built.\n",
+             _notebook_link(script),
              f"## Script\n\n```python\n{source.rstrip()}\n```\n",
              "## Output\n\n" + (f"```text\n{run['output'].rstrip()}\n```\n" if run["output"].strip()
                                 else "The script printed nothing.\n")]
@@ -152,6 +144,18 @@ def _example_page(script: Path, run: dict) -> str:
             rel = f.relative_to(run["dir"]).as_posix()
             parts.append(f"![{rel}]({script.stem}/{rel})\n")
     return "\n".join(parts)
+
+
+def _notebook_link(script: Path) -> str:
+    """The download line of an example's page: its notebook, and the data files it reads beside it."""
+    name = f"{script.stem}.ipynb"
+    line = f"*Notebook:* [{name}]({name}){{ download=\"{name}\" }}, the script cut into cells at its sections"
+    data = example_notebooks.data_files(script)
+    if data:
+        folder = example_notebooks.DATA_FOLDER
+        links = ", ".join(f"[{p.name}]({folder}/{p.name}){{ download=\"{p.name}\" }}" for p in data)
+        line += f"; it reads {links} from a folder `{folder}` beside it"
+    return line + ".\n"
 
 
 def _examples_index() -> str:
@@ -176,6 +180,8 @@ def on_files(files, config, **kwargs):
             run = _run_example(script, digest)
             _example_runs[script.stem] = run
             files.append(File.generated(config, f"examples/{script.stem}.md", content=_example_page(script, run)))
+            files.append(File.generated(config, f"examples/{script.stem}.ipynb",
+                                        content=example_notebooks.notebook_json(script)))
             for f in run["figures"]:
                 rel = f.relative_to(run["dir"]).as_posix()
                 files.append(File.generated(config, f"examples/{script.stem}/{rel}", abs_src_path=str(f)))

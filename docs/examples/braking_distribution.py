@@ -63,7 +63,8 @@ from vdlab.params.derived import G
 from vdlab.plots.diagrams import braking_distribution_diagram
 
 OUT = os.environ.get("VDLAB_EXAMPLE_OUT", ".")
-HERE = os.path.dirname(os.path.abspath(__file__))
+# the script's folder; its notebook has no __file__ and runs in its own folder, where data/ goes beside it
+HERE = os.path.dirname(os.path.abspath(__file__)) if "__file__" in globals() else os.getcwd()
 COURSE_A, COURSE_B = (3948.0, 1779.9), (14789.5, 2497.8)  # N, the course's points at 0.4 g and 1.2 g
 Z_A, Z_B = 0.4, 1.2
 

@@ -9,6 +9,7 @@ computes it with vdlab, and against an independent hand calculation below.
 from __future__ import annotations
 
 import html as html_lib
+import json
 import math
 import re
 from pathlib import Path
@@ -51,6 +52,22 @@ def test_site_builds_offline(site):
     assert 'class="arithmatex"' in body and "assets/mathjax/tex-svg-full.js" in body
     assert 'href="../channels.html' in (site / "model" / "wheels.html").read_text(encoding="utf-8") \
         or "channels.html" in (site / "model" / "index.html").read_text(encoding="utf-8")
+
+
+def test_example_pages_offer_their_notebooks(site):
+    from vdlab import example_notebooks
+
+    scripts = sorted(p for p in (DOCS / "examples").glob("*.py") if not p.name.startswith("_"))
+    assert scripts
+    for script in scripts:
+        name = f"{script.stem}.ipynb"
+        notebook = site / "examples" / name
+        assert notebook.is_file(), name
+        assert json.loads(notebook.read_text(encoding="utf-8")) == example_notebooks.notebook(script), name
+        html = (site / "examples" / f"{script.stem}.html").read_text(encoding="utf-8")
+        assert f'href="{name}"' in html and f'download="{name}"' in html, name
+        for data in example_notebooks.data_files(script):  # what the notebook reads, beside it
+            assert (site / "examples" / "data" / data.name).is_file() and f'href="data/{data.name}"' in html
 
 
 def test_executed_snippet_output_is_in_the_page(site):
@@ -459,6 +476,7 @@ def test_a_failing_example_fails_and_a_good_one_is_embedded(tmp_path, monkeypatc
     assert "hello from the example" in run["output"] and [f.name for f in run["figures"]] == ["figure.png"]
     page = hooks._example_page(good, run)
     assert page.startswith("# A good example") and "![figure.png](good/figure.png)" in page
+    assert "[good.ipynb](good.ipynb)" in page  # its notebook, offered for download
     assert hooks._run_example(good, "digest")["output"] == run["output"]  # cached
     bad = tmp_path / "bad.py"
     bad.write_text("raise RuntimeError('this example is broken')\n", encoding="utf-8")

@@ -1,23 +1,54 @@
-"""The manual's worked examples run as scripts, as the manual's build runs them.
+"""The manual's worked examples run as their Jupyter notebooks, each in one kernel.
 
-Each ``docs/examples/*.py`` is executed in a subprocess in a fresh folder with
-``MPLBACKEND=Agg`` and ``VDLAB_EXAMPLE_OUT`` set to it (see ``docs/hooks.py``).
-A script asserts the agreement between theory and simulation it claims, with
-the tolerance and its reason stated in the script, so a non-zero exit here is
-theory and simulation drifting apart. Every script must also print its numbers
-and save at least one figure for its page.
+Each ``docs/examples/*.py`` is turned into its notebook (``vdlab.example_notebooks``,
+the one the manual offers for download) and executed with nbclient in an
+IPython kernel started in a fresh folder, with ``MPLBACKEND=Agg`` and
+``VDLAB_EXAMPLE_OUT`` set to it (as ``docs/hooks.py`` runs the script). The
+notebook's cells are the script's sections, so its run is the script's run: a
+script asserts the agreement between theory and simulation it claims, with the
+tolerance and its reason stated in the script, and a cell that raises here is
+theory and simulation drifting apart (or a notebook that does not run). Every
+example must also print its numbers and save at least one figure for its page.
+One kernel per notebook: its first simulation loads the compiled run loop
+from numba's cache, as a script's process does.
 """
 
+import ast
 import os
-import subprocess
-import sys
+import shutil
 from pathlib import Path
 
+import nbformat
 import pytest
+from nbclient import NotebookClient
+from nbclient.exceptions import CellExecutionError
+
+from vdlab import example_notebooks
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
 SCRIPTS = sorted(p for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
-TIMEOUT = 600  # s, the manual build's limit per example (docs/hooks.py)
+TIMEOUT = 600  # s per cell, the manual build's limit per example (docs/hooks.py)
+
+
+def _execute(script: Path, folder: Path) -> nbformat.NotebookNode:
+    """Run the example's notebook in a kernel whose working folder is ``folder``; return it with its outputs."""
+    nb = nbformat.reads(example_notebooks.notebook_json(script), as_version=4)  # the .ipynb the manual offers
+    nbformat.validate(nb)
+    data = example_notebooks.data_files(script)
+    if data:  # as a download lays them out: data/ beside the notebook
+        (folder / example_notebooks.DATA_FOLDER).mkdir()
+        for f in data:
+            shutil.copy2(f, folder / example_notebooks.DATA_FOLDER / f.name)
+    env = {**os.environ, "MPLBACKEND": "Agg", "VDLAB_EXAMPLE_OUT": str(folder)}
+    client = NotebookClient(nb, timeout=TIMEOUT, kernel_name="python3", resources={"metadata": {"path": str(folder)}},
+                            extra_arguments=["--HistoryManager.enabled=False"])  # no history database to write
+    client.execute(env=env)
+    return nb
+
+
+def _printed(nb) -> str:
+    return "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.outputs
+                   if o.output_type == "stream" and o.name == "stdout")
 
 
 def test_there_are_worked_examples():
@@ -25,21 +56,65 @@ def test_there_are_worked_examples():
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=[p.stem for p in SCRIPTS])
-def test_example_runs_and_agrees(script, tmp_path):
-    env = {**os.environ, "MPLBACKEND": "Agg", "VDLAB_EXAMPLE_OUT": str(tmp_path)}
-    proc = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True,
-                          timeout=TIMEOUT)
-    assert proc.returncode == 0, f"{script.name} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-5000:]}"
-    assert proc.stdout.strip(), f"{script.name} printed nothing"
+def test_example_notebook_runs_and_agrees(script, tmp_path):
+    try:
+        nb = _execute(script, tmp_path)
+    except CellExecutionError as exc:
+        pytest.fail(f"{script.name}, run as its notebook, failed:\n{str(exc)[-6000:]}")
+    assert all(c.execution_count for c in nb.cells if c.cell_type == "code"), "a cell was not run"
+    assert _printed(nb).strip(), f"{script.name} printed nothing"
     figures = [p for p in tmp_path.rglob("*") if p.suffix.lower() in (".png", ".svg")]
     assert figures, f"{script.name} saved no figure in VDLAB_EXAMPLE_OUT"
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=[p.stem for p in SCRIPTS])
 def test_example_has_a_title_and_text(script):
-    import ast
-
     doc = ast.get_docstring(ast.parse(script.read_text(encoding="utf-8"))) or ""
     lines = doc.strip().splitlines()
     assert lines and lines[0].strip(), f"{script.name} has no docstring title"
     assert len("\n".join(lines[1:]).strip()) > 200, f"{script.name} does not explain its question and theory"
+
+
+def _nonblank(text: str) -> list[str]:
+    return [line for line in text.splitlines() if line.strip()]
+
+
+@pytest.mark.parametrize("script", SCRIPTS, ids=[p.stem for p in SCRIPTS])
+def test_notebook_is_the_script(script):
+    source = script.read_text(encoding="utf-8")
+    nb = example_notebooks.notebook(script)
+    nbformat.validate(nbformat.from_dict(nb))
+    intro, *code = nb["cells"]
+    title, body = example_notebooks.script_doc(source)
+    assert intro["cell_type"] == "markdown" and "".join(intro["source"]).startswith(f"# {title}\n\n{body}\n\n")
+    assert code and all(c["cell_type"] == "code" for c in code)
+    # every line after the docstring, in order: only blank lines between the cells are left out
+    after_docstring = source.split('"""', 2)[2]
+    assert _nonblank("\n".join("".join(c["source"]) for c in code)) == _nonblank(after_docstring)
+    first = ast.parse("".join(code[0]["source"])).body
+    assert first and all(isinstance(n, (ast.Import, ast.ImportFrom)) for n in first), "the first cell: the imports"
+    for c in code[2:]:
+        assert example_notebooks.SECTION.match(c["source"][0]), c["source"][0]
+
+
+def test_notebook_cells_follow_the_sections():
+    source = ('"""Title.\n\nBody."""\n\nimport os\n\nX = """\n# ---- not a section (inside a string)\n"""\n'
+              '# a comment\nY = 1\n\n# ---- figures\nprint(X)\n# -- too short to be a section\n\n'
+              '# ------------------ agreement\nassert Y == 1\n')
+    cells = example_notebooks.script_cells(source)
+    assert cells == ["import os",
+                     'X = """\n# ---- not a section (inside a string)\n"""\n# a comment\nY = 1',
+                     "# ---- figures\nprint(X)\n# -- too short to be a section",
+                     "# ------------------ agreement\nassert Y == 1"]
+    assert example_notebooks.script_cells("print(1)\n") == ["print(1)"]  # no docstring, no imports: one cell
+
+
+def test_notebook_names_the_data_it_reads(tmp_path):
+    script = EXAMPLES / "braking_distribution.py"
+    data = example_notebooks.data_files(script)
+    assert [p.name for p in data] == ["course_valve_car.toml"]
+    intro = "".join(example_notebooks.notebook(script)["cells"][0]["source"])
+    assert "`data/course_valve_car.toml`" in intro
+    lone = tmp_path / "lone.py"
+    lone.write_text('"""A lone example.\n\nIt reads nothing."""\nprint(1)\n', encoding="utf-8")
+    assert example_notebooks.data_files(lone) == []
