@@ -357,6 +357,12 @@ def _front_body_frequency(k, m=M, mu=40.0, kt=KZ):
     return math.sqrt((b - math.sqrt(b * b - 4 * a * c)) / (2 * a)) / (2 * math.pi)
 
 
+def _hand_vertical_2():
+    # the quarter-car estimate: f = sqrt(k_ride / m_s) / 2 pi, the spring and the tire in series
+    ms, k = M * L2 / (2 * WB) - 40.0, 25e3
+    return math.sqrt(k * KZ / (k + KZ) / ms) / (2 * math.pi)
+
+
 def _hand_vertical_3():
     return (_front_body_frequency(30e3) / _front_body_frequency(25e3) - 1) * 100
 
@@ -373,6 +379,9 @@ SIMULATED = {
     "performance-2": (_hand_performance_2, 0.015),  # drive slip and pitch: -0.7 %
     "braking-2": (_hand_braking_2, 0.005),  # the front radius under the load transfer: +0.1 %
     "lateral-2": (_hand_lateral_2, 0.03),  # U grows with a_y; the mean U of the circle: +1.9 %
+    # the sprung mass's pitch coupling (dynamic index 0.86: +2.3 %) and the damper (|lambda| of the damped
+    # mode: +1.7 %), less the piecewise damper: +3.6 %
+    "vertical-2": (_hand_vertical_2, 0.045),
 }
 UNITS = ("tires", "aerodynamics", "performance", "braking", "lateral", "vertical")
 
