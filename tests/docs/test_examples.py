@@ -24,6 +24,7 @@ from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 
 from vdlab import example_notebooks
+from vdlab.errors import InputError
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
 SCRIPTS = sorted(p for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
@@ -107,6 +108,8 @@ def test_notebook_cells_follow_the_sections():
                      "# ---- figures\nprint(X)\n# -- too short to be a section",
                      "# ------------------ agreement\nassert Y == 1"]
     assert example_notebooks.script_cells("print(1)\n") == ["print(1)"]  # no docstring, no imports: one cell
+    with pytest.raises(InputError, match="broken.py line 2: is not valid Python"):
+        example_notebooks.script_cells("x = 1\nif x\n", "broken.py")
 
 
 def test_notebook_names_the_data_it_reads(tmp_path):
