@@ -9,6 +9,7 @@ computes it with vdlab, and against an independent hand calculation below.
 from __future__ import annotations
 
 import html as html_lib
+import json
 import math
 import re
 from pathlib import Path
@@ -54,6 +55,22 @@ def test_site_builds_offline(site):
     assert 'class="arithmatex"' in body and "assets/mathjax/tex-svg-full.js" in body
     assert 'href="../channels.html' in (site / "model" / "wheels.html").read_text(encoding="utf-8") \
         or "channels.html" in (site / "model" / "index.html").read_text(encoding="utf-8")
+
+
+def test_example_pages_offer_their_notebooks(site):
+    from vdlab import example_notebooks
+
+    scripts = sorted(p for p in (DOCS / "examples").glob("*.py") if not p.name.startswith("_"))
+    assert scripts
+    for script in scripts:
+        name = f"{script.stem}.ipynb"
+        notebook = site / "examples" / name
+        assert notebook.is_file(), name
+        assert json.loads(notebook.read_text(encoding="utf-8")) == example_notebooks.notebook(script), name
+        html = (site / "examples" / f"{script.stem}.html").read_text(encoding="utf-8")
+        assert f'href="{name}"' in html and f'download="{name}"' in html, name
+        for data in example_notebooks.data_files(script):  # what the notebook reads, beside it
+            assert (site / "examples" / "data" / data.name).is_file() and f'href="data/{data.name}"' in html
 
 
 def test_executed_snippet_output_is_in_the_page(site):
@@ -525,6 +542,12 @@ def _front_body_frequency(k, m=M, mu=40.0, kt=KZ):
     return math.sqrt((b - math.sqrt(b * b - 4 * a * c)) / (2 * a)) / (2 * math.pi)
 
 
+def _hand_vertical_2():
+    # the quarter-car estimate: f = sqrt(k_ride / m_s) / 2 pi, the spring and the tire in series
+    ms, k = M * L2 / (2 * WB) - 40.0, 25e3
+    return math.sqrt(k * KZ / (k + KZ) / ms) / (2 * math.pi)
+
+
 def _hand_vertical_3():
     return (_front_body_frequency(30e3) / _front_body_frequency(25e3) - 1) * 100
 
@@ -541,6 +564,9 @@ SIMULATED = {
     "performance-2": (_hand_performance_2, 0.015),  # drive slip and pitch: -0.7 %
     "braking-2": (_hand_braking_2, 0.005),  # the front radius under the load transfer: +0.1 %
     "lateral-2": (_hand_lateral_2, 0.03),  # U grows with a_y; the mean U of the circle: +1.9 %
+    # the sprung mass's pitch coupling (dynamic index 0.86: +2.3 %) and the damper (|lambda| of the damped
+    # mode: +1.7 %), less the piecewise damper: +3.6 %
+    "vertical-2": (_hand_vertical_2, 0.045),
 }
 UNITS = ("tires", "aerodynamics", "performance", "braking", "lateral", "vertical")
 
@@ -684,6 +710,7 @@ def test_a_failing_example_fails_and_a_good_one_is_embedded(tmp_path, monkeypatc
     page = hooks._example_page(good, run)
     assert page.startswith("# A good example") and "![figure.png](good/figure.png)" in page
     assert "[SVG](good/figure.svg" in page and "![figure.svg]" not in page  # a link under the PNG, not a 2nd image
+    assert "[good.ipynb](good.ipynb)" in page  # its notebook, offered for download
     assert hooks._run_example(good, "digest")["output"] == run["output"]  # cached
     bad = tmp_path / "bad.py"
     bad.write_text("raise RuntimeError('this example is broken')\n", encoding="utf-8")
