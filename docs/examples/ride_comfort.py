@@ -53,8 +53,10 @@ of cosines with the class's amplitudes and random phases over 300 m, whose
 mean square over a finite record differs from the PSD's integral by the
 beating of neighbouring harmonics. (2) The body is not four independent
 quarter cars: the rear wheels' input, delayed by the wheelbase, reaches the
-front through pitch (the compact car's dynamic index k<sub>y</sub>²/(l<sub>1</sub>l<sub>2</sub>) is
-0.9–1.1 here, so the coupling is weak). (3) The damper is piecewise linear
+front through pitch: the compact car's sprung body has a dynamic index
+k<sub>y</sub>²/(l<sub>1</sub>l<sub>2</sub>) of about 0.86 (its own pitch inertia, without the wheels
+carried at the axles), not 1, so front and rear are coupled, which the
+simulation includes and the quarter cars leave out). (3) The damper is piecewise linear
 (bump and rebound rates) and the theory uses the mean of its slopes; the
 tire is a point follower. Agreement asked: 10 % on each RMS, the same
 comfort reaction, and the class-C/class-B ratio within 3 % of 2 (linearity
@@ -87,8 +89,7 @@ l1 = car.data.general.cg_to_front_axle
 band = (V * vertical.ROAD_BAND[0], V * vertical.ROAD_BAND[1])  # Hz
 print(f"vehicle {car.name}: front quarter car m_s = {qc.sprung_mass:.1f} kg, m_u = {qc.unsprung_mass:.1f} kg, "
       f"k = {qc.spring_rate:.0f} N/m, c = {qc.damping:.0f} N s/m, k_t = {qc.tire_stiffness:.0f} N/m")
-dyn_index = car.data.general.pitch_inertia / car.derived.sprung_mass / (
-    car.derived.sprung_cg_to_front_axle * (car.data.general.wheelbase - car.derived.sprung_cg_to_front_axle))
+dyn_index = vertical.dynamic_index(car)
 print(f"dynamic index k_y^2/(l1 l2) of the sprung mass {dyn_index:.3f}")
 print(f"body mode {modes.body_frequency:.2f} Hz (zeta {modes.body_damping_ratio:.3f}), wheel hop "
       f"{modes.wheel_hop_frequency:.2f} Hz; speed {V * 3.6:.0f} km/h, band {band[0]:.2f}-{band[1]:.1f} Hz")
@@ -175,7 +176,7 @@ assert abs(ratio_rms - 2) < 0.06 and abs(ratio_aw - 2) < 0.06, (ratio_rms, ratio
 assert vertical.road_class_psd("B") == 64e-6 and vertical.road_class_psd("C") == 256e-6
 assert vertical.COMFORT_REACTIONS[:4] == (("not uncomfortable", 0.0, 0.315), ("a little uncomfortable", 0.315, 0.63),
                                           ("fairly uncomfortable", 0.5, 1.0), ("uncomfortable", 0.8, 1.6))
-assert 0.9 <= dyn_index <= 1.1, dyn_index
+assert 0.8 <= dyn_index < 0.95, dyn_index  # coupled through pitch, as the text says
 assert V * DURATION == 300.0
 # the answer as the text gives it
 assert results["B"]["comfort"] == ("a little uncomfortable", "fairly uncomfortable")

@@ -65,6 +65,25 @@ def test_pitch_bounce_uncoupled_and_coupled():
     assert abs(pb.bounce_node) > max(b, c) > abs(pb.pitch_node)
 
 
+def test_pitch_bounce_of_a_vehicle_uses_the_sprung_bodys_own_pitch_inertia():
+    """The body that pitches on the springs is the vehicle less its wheels: its pitch inertia is the vehicle's
+    less, by the parallel-axis theorem, about Σ m_u x_u² of the wheel masses at the axles (x_u from the sprung
+    CG; their heights and the CG shift add < 1 %); the model packs the same body."""
+    car = vdlab.load_vehicle("compact_hatchback")
+    g, d = car.data.general, car.derived
+    b = d.sprung_cg_to_front_axle
+    c = g.wheelbase - b
+    by_hand = g.pitch_inertia - 2 * g.unsprung_mass_front * b ** 2 - 2 * g.unsprung_mass_rear * c ** 2
+    k2 = vert.sprung_radius_of_gyration_sq(car)
+    assert k2 * d.sprung_mass == pytest.approx(by_hand, rel=0.01)
+    assert k2 * d.sprung_mass < g.pitch_inertia
+    pb = vert.pitch_bounce(car)
+    want = vert.pitch_bounce_modes(d.sprung_mass, k2, b, c, 2 * d.ride_rate_front, 2 * d.ride_rate_rear)
+    assert pb == want
+    assert vert.dynamic_index(car) == pytest.approx(k2 / (b * c), rel=1e-12)
+    assert vert.dynamic_index(car) < 0.95  # the compact car's axles couple through pitch
+
+
 def test_iso8608_classes_and_psd():
     assert vert.road_class_psd("C") == 256e-6
     assert vert.classify_road(31.9e-6) == "A"

@@ -41,6 +41,7 @@ __all__ = [
     "QuarterCar", "QuarterCarModes", "Transmissibility", "PitchBounce", "RideComfort", "SuspensionDesign",
     "ROAD_CLASSES", "REFERENCE_SPATIAL_FREQUENCY", "ROAD_BAND", "WEIGHTINGS", "COMFORT_REACTIONS",
     "linear_damping", "quarter_car", "quarter_car_modes", "transmissibility", "pitch_bounce",
+    "sprung_radius_of_gyration_sq", "dynamic_index",
     "road_class_psd", "road_psd", "classify_road", "road_rms", "iso2631_weighting", "comfort_reactions",
     "ride_comfort", "suspension_predesign", "predesign_for",
 ]
@@ -242,15 +243,30 @@ def pitch_bounce(vehicle) -> PitchBounce:
     """Pitch and bounce frequencies and oscillation centres of the sprung mass (Gillespie ch. 5).
 
     Uses the sprung mass and its CG, the axle ride rates (spring and tire in series, both
-    wheels) and the vehicle's pitch inertia about its CG (taken for the sprung mass).
+    wheels) and the sprung body's own pitch inertia about its CG: the vehicle's, less the
+    wheels carried at the axles and the shift of the CG (parallel-axis theorem,
+    :func:`vdlab.params.derived.sprung_inertia`, as the model packs it).
     """
     d = vehicle.derived
     M = d.sprung_mass
     b = d.sprung_cg_to_front_axle
     c = vehicle.data.general.wheelbase - b
-    k2 = vehicle.data.general.pitch_inertia / M  # radius of gyration squared
     Kf, Kr = 2 * d.ride_rate_front, 2 * d.ride_rate_rear
-    return pitch_bounce_modes(M, k2, b, c, Kf, Kr)
+    return pitch_bounce_modes(M, sprung_radius_of_gyration_sq(vehicle), b, c, Kf, Kr)
+
+
+def sprung_radius_of_gyration_sq(vehicle) -> float:
+    """k_y² [m²] of the sprung body: its pitch inertia about its own CG over the sprung mass."""
+    from vdlab.params.derived import sprung_inertia
+
+    return float(sprung_inertia(vehicle)[1, 1] / vehicle.derived.sprung_mass)
+
+
+def dynamic_index(vehicle) -> float:
+    """Gillespie's dynamic index k_y²/(b c) of the sprung body (b, c: its CG to the axles) [-]: at 1 the front
+    and rear ride as two independent quarter cars, away from 1 the axles couple through pitch."""
+    b = vehicle.derived.sprung_cg_to_front_axle
+    return sprung_radius_of_gyration_sq(vehicle) / (b * (vehicle.data.general.wheelbase - b))
 
 
 def pitch_bounce_modes(mass, radius_of_gyration_sq, cg_to_front_axle, cg_to_rear_axle, ride_rate_front,
