@@ -5,6 +5,9 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+COMPILED := $(VENV)/.compiled
+# the compiled model is cached per version of the sources: compile it again ahead when one changes
+SOURCES := $(shell find src/vdlab -name '*.py' 2>/dev/null)
 
 .PHONY: run test fuzz bench docs clean
 
@@ -15,10 +18,15 @@ $(STAMP): pyproject.toml
 	command -v chromium >/dev/null || (apt-get update -qq && apt-get install -y -qq chromium >/dev/null)
 	touch $(STAMP)
 
-run: $(STAMP)
+# compile the model at set-up time, so that the first run in the app or the tests does not wait for it
+$(COMPILED): $(STAMP) $(SOURCES)
+	$(BIN)/vdlab compile
+	touch $(COMPILED)
+
+run: $(COMPILED)
 	$(BIN)/vdlab app --host 127.0.0.1 --port 8050
 
-test: $(STAMP)
+test: $(COMPILED)
 	$(BIN)/python -m pytest
 
 # the fuzz campaigns (readers, CLI, app callbacks) and the property tests, each for longer than make test gives them

@@ -16,14 +16,14 @@ _compiled = False
 
 
 def compile_run_loop() -> None:
-    """Compile the run loop in the test process once (the app's warm-up task), so that a server's worker loads
-    it from the kernel cache in seconds: on a fresh clone the compilation takes about two minutes, longer than a
+    """Compile the run loop in the test process once (``make test`` has done it already), so that a server's
+    worker loads it from the kernel cache in seconds: cold, the compilation takes a minute or two, longer than a
     browser test waits for a run, and a server started cold would spend it inside the first test's wait."""
     global _compiled
     if not _compiled:
-        from vdlab.app.tasks import warm_task
+        from vdlab.maneuvers.warm_up import warm_up
 
-        warm_task(lambda *args, **kwargs: None)
+        warm_up()
         _compiled = True
 
 

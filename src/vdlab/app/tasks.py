@@ -16,7 +16,6 @@ the runs of a standard test each in turn.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 from typing import Callable
 
@@ -247,19 +246,7 @@ def sweep_task(report, simulate, vehicle_store: dict, maneuver_spec: dict | None
 
 
 def warm_task(report) -> float:
-    """Compile (or load) the run loop in this worker: a tiny open-loop and a tiny closed-loop run."""
-    import numpy as np
+    """Compile (or load) the run loop in this worker (:func:`vdlab.maneuvers.warm_up.warm_up`)."""
+    from vdlab.maneuvers.warm_up import warm_up
 
-    import vdlab
-    from vdlab.maneuvers import get
-    from vdlab.maneuvers.closed_loop import ClosedLoop
-
-    start = time.perf_counter()
-    simulate = default_simulate()
-    vehicle = vdlab.load_vehicle(vdlab.DEFAULT_VEHICLE)
-    simulate(vehicle, get("sine_steer_80"), duration=0.02)
-    report(0.8)
-    simulate(vehicle, ClosedLoop(path=np.array([[0.0, 0.0], [200.0, 0.0]]), speed=20.0, initial_speed=20.0,
-                                 duration=0.02))
-    import vdlab.maneuvers.standard  # noqa: F401 - the catalogue the runs read
-    return time.perf_counter() - start
+    return warm_up(report)

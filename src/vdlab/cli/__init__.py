@@ -59,6 +59,7 @@ app = _CommandLine(name="vdlab", help="vdlab: an open vehicle dynamics laborator
 def _mount_subcommands() -> None:
     from vdlab.cli.assignment import assignment_app
     from vdlab.cli.compare import compare_cmd
+    from vdlab.cli.compiling import compile_cmd
     from vdlab.cli.maneuvers import maneuvers_app
     from vdlab.cli.run import RUN_CONTEXT, run_cmd
     from vdlab.cli.sweep import sweep_cmd
@@ -76,6 +77,7 @@ def _mount_subcommands() -> None:
     app.command("app")(app_cmd)
     app.command("sweep")(sweep_cmd)
     app.command("compare")(compare_cmd)
+    app.command("compile")(compile_cmd)
     app.add_typer(tire_app, name="tire", help="Tire characteristics: plots and key values.")
     app.add_typer(theory_app, name="theory", help="Analytical theory of the vehicle: numbers and diagrams.")
     app.add_typer(assignment_app, name="assignment",
