@@ -364,6 +364,18 @@ def test_the_generated_tables_are_in_the_rendered_page():
     assert "yaw_rate" in manual.render("channels.md")
 
 
+def test_the_api_pages_the_app_renders_itself_leave_no_build_syntax(monkeypatch, tmp_path):
+    """Without a built site the app renders a manual page itself: an API reference page shows no mkdocstrings
+    block (``::: module``) or directive as text, but says what ``make docs`` adds instead."""
+    monkeypatch.setattr(manual, "site_dir", lambda: tmp_path)
+    pages = sorted(p.relative_to(manual.docs_dir()).as_posix() for p in (manual.docs_dir() / "api").rglob("*.md"))
+    assert "api/tires.md" in pages
+    for page in pages:
+        html = manual.render(page)
+        assert ":::" not in html and "<!-- vdlab:" not in html, page
+    assert "API reference of <code>vdlab.tires</code>" in manual.render("api/tires.md")
+
+
 def test_the_built_manual_is_served_instead_once_make_docs_has_built_it(app, tmp_path, monkeypatch):
     (tmp_path / "vehicle-data.html").write_text("<html>built</html>")
     monkeypatch.setattr(manual, "site_dir", lambda: tmp_path)

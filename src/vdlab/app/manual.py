@@ -31,6 +31,7 @@ log = logging.getLogger(__name__)
 DOCS_ROUTE = "/docs/"
 SITE_ROUTE = "/manual/"
 _DIRECTIVE = re.compile(r"<!--\s*vdlab:(\w+)\s*-->")
+_API_BLOCK = re.compile(r"^:::[ \t]*([\w.]+)[^\n]*\n(?:[ \t]+[^\n]*\n)*", re.M)  # mkdocstrings: "::: module" + options
 _EXTENSIONS = ("admonition", "attr_list", "def_list", "footnotes", "md_in_html", "tables", "toc")
 _OPTIONAL_EXTENSIONS = ("pymdownx.details", "pymdownx.superfences")  # with the docs extra (mkdocs-material)
 STYLE = """
@@ -111,7 +112,11 @@ def expand(markdown_text: str) -> str:
             log.warning("manual: generator %s failed: %s", name, exc)
             return f"\n!!! warning \"Not available\"\n    The {name} table could not be generated ({exc}).\n"
 
-    return _DIRECTIVE.sub(one, markdown_text)
+    def api(match):
+        return (f"\n!!! note \"API reference of `{match.group(1)}`\"\n    Made from the docstrings when the manual is "
+                "built: run `make docs` for the complete manual (or `help()` in Python).\n\n")
+
+    return _API_BLOCK.sub(api, _DIRECTIVE.sub(one, markdown_text))
 
 
 def _title(text: str, page: str) -> str:
