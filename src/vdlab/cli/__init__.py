@@ -59,6 +59,7 @@ app = _CommandLine(name="vdlab", help="vdlab: an open vehicle dynamics laborator
 def _mount_subcommands() -> None:
     from vdlab.cli.assignment import assignment_app
     from vdlab.cli.compare import compare_cmd
+    from vdlab.cli.fit import fit_app
     from vdlab.cli.maneuvers import maneuvers_app
     from vdlab.cli.run import RUN_CONTEXT, run_cmd
     from vdlab.cli.sweep import sweep_cmd
@@ -80,6 +81,7 @@ def _mount_subcommands() -> None:
     app.add_typer(theory_app, name="theory", help="Analytical theory of the vehicle: numbers and diagrams.")
     app.add_typer(assignment_app, name="assignment",
                   help="Assignments: per-student variants, sheets, answer keys, grading, Moodle export.")
+    app.add_typer(fit_app, name="fit", help="Vehicle parameters fitted to measured logs: road load, handling.")
 
 
 _mount_subcommands()
