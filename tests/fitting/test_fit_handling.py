@@ -6,8 +6,8 @@ simulated turns in tests/validation/test_cornering.py within 5 % or 0.04 deg/g),
 the middle of the fitted range at the mean speed: the fit over |a_y| 0.5-2 m/s² is a secant of a
 gently curving δ − L/R (U grows ~10 % per m/s² there), whose slope is the mid-range tangent to
 O(Δa²). Tolerance: that 5 % (or 0.04 deg/g) of the theory's own validation, plus the fit's 95 %
-interval; the noise on a_y (0.05 m/s² against a 1.5 m/s² range) biases the slope by −0.1 %
-(errors in the regressor, σ²/var(a_y)).
+interval; the noise on a_y (0.05 m/s² against a 1.5 m/s² range) biases the slope by −1.3 %
+(errors in the regressor, σ²/var(a_y) = 0.05²/(1.5²/12)), inside the 5 %.
 """
 
 import numpy as np

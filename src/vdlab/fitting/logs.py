@@ -63,14 +63,15 @@ def _is_number(text: str) -> bool:
     return True
 
 
-def _factor(column: Column, unit: str, where: str) -> float:
+def _factor(column: Column, unit: str, where: str, source: str) -> float:
     """The factor from ``unit`` to the column's SI unit (units of the fits are all proportional)."""
     if not unit or unit == column.unit:
         return 1.0
     try:
         return to_si(f"1 {unit}", column.unit)
     except UnitError as exc:
-        raise InputError([Problem(where, f"unit {unit!r}: {exc}", unit)]) from None
+        raise InputError([Problem(where, f"unit {unit!r}: expected a unit of {column.description} "
+                                  f"({column.unit}; {exc})", unit)], source) from None
 
 
 def parse_log(text: str, columns: tuple[Column, ...], min_points: int, source: str = "<log>") -> Log:
@@ -105,7 +106,7 @@ def parse_log(text: str, columns: tuple[Column, ...], min_points: int, source: s
         if col.name not in names:
             continue
         k = names.index(col.name)
-        factor = _factor(col, units[k], col.name)
+        factor = _factor(col, units[k], col.name, source)
         values = np.empty(len(body))
         for i, row in enumerate(body):
             line = i + len(rows) - len(body) + 1
