@@ -53,6 +53,7 @@ HANDLING_COLUMNS = (
 )
 MIN_POINTS = 10  # samples in the fit range
 CONFIDENCE = 0.95
+MAX_AY = 30.0  # m/s²: above any tire's grip, the end of a sensible fit range
 DEG_PER_G = 180.0 / math.pi * G  # rad/(m/s²) -> deg/g
 
 
@@ -101,9 +102,11 @@ def fit_understeer(log: Log, wheelbase: float, steering_ratio: float, mass: floa
     ``wheelbase`` L [m], ``steering_ratio`` i_s [-], ``mass`` m [kg], ``cg_to_front_axle`` l1 [m];
     ``ay_min``, ``ay_max`` [m/s²]: the linear range fitted. See the module for the relations.
     """
-    if not 0.0 <= ay_min < ay_max:
-        raise InputError([Problem("ay_max", f"the range {ay_min}..{ay_max} m/s² is empty, expected "
-                                  "0 ≤ ay_min < ay_max", ay_max)])
+    if not 0.0 <= ay_min < MAX_AY:
+        raise InputError([Problem("ay_min", f"got {ay_min} m/s², expected 0 ≤ ay_min < {MAX_AY:g}", ay_min)])
+    if not ay_min < ay_max <= MAX_AY:
+        raise InputError([Problem("ay_max", f"got {ay_max} m/s², expected ay_min = {ay_min} < ay_max ≤ "
+                                  f"{MAX_AY:g}", ay_max)])
     v, ay, r = log["speed"], log["ay"], log["yaw_rate"]
     use = (np.abs(ay) >= ay_min) & (np.abs(ay) <= ay_max)
     if np.any(use & (v <= 0.5)):

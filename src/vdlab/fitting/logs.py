@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vdlab import limits
 from vdlab.errors import InputError, Problem, did_you_mean
 from vdlab.io.input_files import read_text
 from vdlab.units import UnitError, to_si
@@ -138,4 +139,5 @@ def parse_log(text: str, columns: tuple[Column, ...], min_points: int, source: s
 
 def read_log(path, columns: tuple[Column, ...], min_points: int) -> Log:
     """:func:`parse_log` of the CSV file at ``path``."""
-    return parse_log(read_text(path, "log file"), columns, min_points, source=str(path))
+    return parse_log(read_text(path, "log file", max_bytes=limits.MAX_TABLE_FILE_BYTES), columns, min_points,
+                     source=str(path))

@@ -51,6 +51,7 @@ COAST_DOWN_COLUMNS = (
 )
 MIN_POINTS = 10  # samples: four parameters and a meaningful residual variance
 CONFIDENCE = 0.95
+MAX_SPEED = 150.0  # m/s (540 km/h): above it a log is not a road vehicle's coast-down
 
 
 @dataclass(frozen=True)
@@ -115,9 +116,17 @@ def fit_road_load(time, speed, mass: float, mass_factor: float, grade=None, line
     n_par = 4 if linear else 3
     if t.size < MIN_POINTS:
         raise InputError([Problem("speed", f"{t.size} samples, expected at least {MIN_POINTS}", t.size)], source)
-    if np.ptp(v) < 0.05 * np.max(v) or not np.all(v > 0.0):
+    if np.max(np.abs(v)) > MAX_SPEED:
+        i = int(np.argmax(np.abs(v)))
+        raise InputError([Problem(f"speed, sample {i}", f"got {v[i]:.4g} m/s, expected at most {MAX_SPEED:g} m/s "
+                                  "(a road vehicle's coast-down)", float(v[i]))], source)
+    if v[0] - v[-1] < 0.05 * np.max(v) or not np.all(v > 0.0):
         raise InputError([Problem("speed", f"the speed goes from {v[0]:.3g} to {v[-1]:.3g} m/s, expected a "
                                   "coast-down: positive speed falling by at least 5 %", float(v[-1]))], source)
+    if np.max(np.abs(g)) > 1.0:
+        i = int(np.argmax(np.abs(g)))
+        raise InputError([Problem(f"grade, sample {i}", f"got {g[i]:.4g}, expected a road grade tan θ within "
+                                  "±1 (45°)", float(g[i]))], source)
     # start values: the deceleration method (ISO 10521), F = δ m (−dv/dt) − m g sin θ against [1, v, v²]
     force = -m_eq * np.gradient(v, t) - mass * G * np.sin(np.arctan(g))
     basis = np.column_stack([np.ones_like(v), v, v ** 2] if linear else [np.ones_like(v), v ** 2])
@@ -136,8 +145,11 @@ def fit_road_load(time, speed, mass: float, mass_factor: float, grade=None, line
     try:
         cov = np.linalg.inv(jac.T @ jac) * rss / dof
     except np.linalg.LinAlgError:
-        raise InputError([Problem("speed", "the coast-down does not determine the road load (singular fit): "
-                                  "it needs a wider speed range", float(np.ptp(v)))], source) from None
+        cov = np.full((n_par, n_par), np.nan)
+    if not (sol.success and np.all(np.isfinite(cov)) and np.all(np.diag(cov) >= 0.0)):
+        raise InputError([Problem("speed", "the coast-down does not determine the road load (the fit does not "
+                                  "converge or is singular): it needs a wider speed range of a coasting "
+                                  "vehicle", float(np.ptp(v)))], source)
     half = stats.t.ppf(0.5 + CONFIDENCE / 2, dof) * np.sqrt(np.diag(cov))
     return sol.x * scale, cov, half, float(np.sqrt(rss / t.size))
 
