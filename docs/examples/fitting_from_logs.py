@@ -28,7 +28,8 @@ a coast-down cannot tell f<sub>v</sub> from the drag, and f<sub>v</sub> is kept 
 **Ramp steer (Gillespie, *Fundamentals of Vehicle Dynamics*, ch. 6).** At
 60 km/h the steering wheel turns slowly (20 s to about 30°), so each sample
 is nearly a steady turn: δ<sub>H</sub>/i<sub>s</sub> − L r/v = K a<sub>y</sub>, and with the sideslip
-β the rear axle's slip l<sub>2</sub>r/v − β = A<sub>r</sub> a<sub>y</sub>; then C<sub>f</sub> = m l<sub>2</sub>/(L A<sub>f</sub>),
+β the rear axle's slip l<sub>2</sub>r/v − β = A<sub>r</sub> a<sub>y</sub>; then
+C<sub>f</sub> = m l<sub>2</sub>/(L A<sub>f</sub>),
 C<sub>r</sub> = m l<sub>1</sub>/(L A<sub>r</sub>) with A<sub>f</sub> = K + A<sub>r</sub>
 (`vdlab.fitting.fit_handling`). The reference is vdlab's steady-state theory
 with every term at the middle of the fitted range (`understeer_breakdown`).

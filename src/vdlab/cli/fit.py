@@ -79,7 +79,8 @@ def coast_down_cmd(log: Path = typer.Argument(..., help="CSV log: time, speed (u
                 fitted.save(tmp, comments=True)
         except OSError as exc:
             fail(InputError([Problem("--output", f"cannot write {output}: {exc.strerror}", str(output))]))
-        console.print(f"wrote {safe(output)}: rolling_resistance_f0 = {changes['resistances.rolling_resistance_f0']:.5g}, "
+        f0 = changes["resistances.rolling_resistance_f0"]
+        console.print(f"wrote {safe(output)}: rolling_resistance_f0 = {f0:.5g}, "
                       f"drag_coefficient = {changes['resistances.drag_coefficient']:.4g}", highlight=False,
                       soft_wrap=True)
 

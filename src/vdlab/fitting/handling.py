@@ -122,7 +122,8 @@ def fit_understeer(log: Log, wheelbase: float, steering_ratio: float, mass: floa
         raise InputError([Problem("ay", f"a_y spans {x.min():.3g}..{x.max():.3g} m/s² only: the gradient needs a "
                                   "ramp of lateral acceleration (a ramp steer or several steady turns)",
                                   float(np.ptp(x)))], log.source)
-    excess = log["steering_wheel_angle"][use] / steering_ratio - wheelbase * r[use] / v[use]  # δ − L/R, Gillespie ch. 6
+    # δ − L/R with δ = δ_H/i_s and 1/R = r/v (Gillespie ch. 6)
+    excess = log["steering_wheel_angle"][use] / steering_ratio - wheelbase * r[use] / v[use]
     k, c, res_k, inv = _line(x, excess)
     dof = n - 2
     tq = stats.t.ppf(0.5 + CONFIDENCE / 2, dof)
