@@ -35,8 +35,11 @@ def spinner():
 
 
 def compile_cmd() -> None:
-    """Compile the model ahead, so that no first run waits for it (after an install or an update a first run
-    otherwise waits about a minute and a half); with the compiled model on disk, load it and say so."""
+    """Compile the model ahead (or load it), so that no first run waits for it.
+
+    After an install or an update a first run otherwise waits about a minute and a half; with the compiled
+    model already on disk this loads it and says so.
+    """
     from vdlab.maneuvers.warm_up import warm_up
 
     was_cached = cached()
