@@ -173,7 +173,7 @@ def _general(b: _Builder, s: Specs, cv) -> dict:
     mu_r = m.unsprung_mass(wm_r, cv.rear_axle)
     b.put("general.unsprung_mass_front", round(mu_f, 1), "wheel mass + 20 kg of hub, upright, brake and links "
           "(methods.unsprung_mass)", "±15 %")
-    b.put("general.unsprung_mass_rear", round(mu_r, 1), f"wheel mass + {mu_r - wm_r:.0f} kg for a "
+    b.put("general.unsprung_mass_rear", round(mu_r, 1), f"wheel mass + {mu_r - wm_r:.0f} kg for "
           f"{'an' if cv.rear_axle[0] in 'aeiou' else 'a'} {cv.rear_axle} rear axle (methods.unsprung_mass)", "±15 %")
     fz_f = share * s.kerb_mass * m.G / 2  # static wheel loads
     fz_r = (1 - share) * s.kerb_mass * m.G / 2
@@ -332,7 +332,8 @@ def _steering(b: _Builder, s: Specs):
 
 def _bars(b: _Builder, s: Specs, cv, geo: dict):
     """Anti-roll bars for the class's roll gradient, with the front share of the roll stiffness 5 points above
-    the front weight share (Milliken & Milliken ch. 18: a front-biased split keeps the car understeering)."""
+    the front weight share (Milliken & Milliken ch. 18: a front-biased split keeps the car understeering);
+    where one axle's springs alone exceed its share, the other axle's bar makes up the total."""
     from vdlab.analysis.roll import roll_moment, roll_stiffness
     from vdlab.params.vehicle import loads_vehicle
 
@@ -343,16 +344,23 @@ def _bars(b: _Builder, s: Specs, cv, geo: dict):
     total = m.required_roll_stiffness(mh, target)
     share = min(geo["share"] + 0.05, 0.8)
     d = plain.derived
-    for axle, k_eff, kt, springs, track in (
-            ("front", share * total, ks.tire_front, d.roll_stiffness_springs_front, s.track_front),
-            ("rear", (1 - share) * total, ks.tire_rear, d.roll_stiffness_springs_rear, s.track_rear)):
+    axles = {"front": (share * total, ks.tire_front, d.roll_stiffness_springs_front, s.track_front),
+             "rear": ((1 - share) * total, ks.tire_rear, d.roll_stiffness_springs_rear, s.track_rear)}
+    for axle, other in (("front", "rear"), ("rear", "front")):
+        k_eff, kt, springs, _ = axles[axle]
+        if springs * kt / (springs + kt) >= k_eff:  # its springs alone give more than its share
+            spring_eff = springs * kt / (springs + kt)  # tires in series
+            o = axles[other]
+            axles[other] = (total - spring_eff, *o[1:])  # the other axle's bar makes up the total
+            axles[axle] = (spring_eff, *axles[axle][1:])
+    for axle, (k_eff, kt, springs, track) in axles.items():
         suspension = k_eff * kt / (kt - k_eff) if k_eff < kt else math.inf  # in series with the tires
         bar = suspension - springs
         if bar <= 0.02 * springs or not math.isfinite(bar):
             continue  # the springs alone are stiff enough: no bar on this axle
         p = f"suspension.{axle}"
         how = (f"bar for a roll gradient of {cv.roll_gradient} deg/g (Gillespie ch. 6), front roll-stiffness "
-               f"share {share:.2f} (methods.required_roll_stiffness, bar_polar_moment)")
+               f"share {axles['front'][0] / total:.2f} (methods.required_roll_stiffness, bar_polar_moment)")
         b.put(f"{p}.anti_roll_bar_lever", 0.25, "typical lever")
         b.put(f"{p}.anti_roll_bar_length", 1.0, "typical torsion length")
         b.put(f"{p}.anti_roll_bar_shear_modulus", 80e9, "spring steel")
