@@ -59,6 +59,7 @@ app = _CommandLine(name="vdlab", help="vdlab: an open vehicle dynamics laborator
 def _mount_subcommands() -> None:
     from vdlab.cli.assignment import assignment_app
     from vdlab.cli.compare import compare_cmd
+    from vdlab.cli.estimate import estimate_cmd
     from vdlab.cli.maneuvers import maneuvers_app
     from vdlab.cli.run import RUN_CONTEXT, run_cmd
     from vdlab.cli.sweep import sweep_cmd
@@ -71,6 +72,7 @@ def _mount_subcommands() -> None:
     app.command("show")(show_cmd)
     app.command("check")(check_cmd)
     app.command("new")(new_cmd)
+    app.command("estimate")(estimate_cmd)
     app.command("run", context_settings=RUN_CONTEXT)(run_cmd)
     app.add_typer(maneuvers_app, name="maneuvers", help="The maneuver catalogue: open-loop files and standard tests.")
     app.command("app")(app_cmd)
