@@ -80,6 +80,12 @@ class Estimate:
             out.append(_line(key, value))
         return out
 
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write :meth:`toml` to ``path``."""
+        path = Path(path)
+        path.write_text(self.toml(), encoding="utf-8")
+        return path
+
 
 def _line(key: str, value) -> str:
     """``key = value`` on one line (tomli_w splits long arrays over many)."""
@@ -87,12 +93,6 @@ def _line(key: str, value) -> str:
         items = ", ".join(tomli_w.dumps({"x": v})[4:].rstrip("\n") for v in value)
         return f"{tomli_w.dumps({key: 0}).split(' = ')[0]} = [{items}]"
     return tomli_w.dumps({key: value}).rstrip("\n")
-
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write :meth:`toml` to ``path``."""
-        path = Path(path)
-        path.write_text(self.toml(), encoding="utf-8")
-        return path
 
 
 class _Builder:
