@@ -126,6 +126,12 @@ def test_bad_specs_raise_input_error_naming_the_key():
     assert [p.path for p in exc.value.problems] == ["tire_size"]
 
 
+def test_a_limited_top_speed_is_not_taken_for_drag():
+    with pytest.raises(InputError) as exc:
+        estimate({**ROADSTER, "top_speed": "120 km/h"})  # 118 kW would need Cx > 2 to stop there
+    assert [p.path for p in exc.value.problems] == ["top_speed"] and "limited" in str(exc.value)
+
+
 def test_cli_writes_the_file_and_refuses_to_overwrite(tmp_path):
     import tomli_w
 
@@ -141,3 +147,14 @@ def test_cli_writes_the_file_and_refuses_to_overwrite(tmp_path):
     specs.write_text(tomli_w.dumps({**BASE, "kerb_mass": "1380 g"}), encoding="utf-8")
     r = runner.invoke(app, ["estimate", str(specs), "-o", str(tmp_path / "bad.toml")])
     assert r.exit_code == 2 and "kerb_mass" in r.output and not (tmp_path / "bad.toml").exists()
+
+
+def test_the_manuals_specs_example_estimates():
+    import re
+    import tomllib
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[2] / "docs" / "vehicle-data.md").read_text(encoding="utf-8")
+    block = next(b for b in re.findall(r"```toml\n(.*?)```", page, re.DOTALL) if "body_type" in b)
+    est = estimate(tomllib.loads(block))
+    assert est.vehicle.name == "my_car" and est.vehicle.derived.max_torque == pytest.approx(250.0)

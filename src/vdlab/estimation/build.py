@@ -18,6 +18,7 @@ from typing import Any, Mapping
 import tomli_w
 
 from vdlab.estimation import methods as m
+from vdlab.errors import InputError, Problem
 from vdlab.estimation.specs import Specs, load_specs, specs_from
 from vdlab.params import schema
 
@@ -301,7 +302,11 @@ def _powertrain(b: _Builder, s: Specs, cv, geo: dict):
         b.given("resistances.drag_coefficient", s.drag_coefficient, "drag_coefficient")
     elif s.top_speed is not None:
         cd = m.drag_coefficient_from_top_speed(s.max_power * eff[-1], s.top_speed, s.kerb_mass, F0, FV, area)
-        cd = min(max(cd, 0.22), 0.5)
+        if not 0.2 <= cd <= 0.5:  # no passenger car lies outside: the top speed is limited, or a figure is off
+            raise InputError([Problem("top_speed", f"got {s.top_speed * 3.6:.0f} km/h, which with max_power = "
+                                      f"{s.max_power / 1e3:g} kW needs a drag coefficient of {cd:.2f}, expected "
+                                      "0.2 to 0.5: an electronically limited top speed? give drag_coefficient",
+                                      s.top_speed)])
         b.put("resistances.drag_coefficient", round(cd, 3), "from specs.top_speed at the rated power "
               "(road-load balance, methods.drag_coefficient_from_top_speed)", "±10 %")
     else:

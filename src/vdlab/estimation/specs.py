@@ -164,12 +164,14 @@ class Specs(Section):
         end = self.max_torque_speed_end
         if end is not None and not self.max_torque_speed <= end < self.max_power_speed:
             problems.append("max_torque_speed_end: must lie between max_torque_speed and max_power_speed")
-        if self.max_torque * (end or self.max_torque_speed) > self.max_power:
-            problems.append(f"max_torque: max_torque x its speed ({self.max_torque * (end or self.max_torque_speed) / 1e3:.1f} kW) "
-                            f"exceeds max_power ({self.max_power / 1e3:.1f} kW): the figures do not fit together")
-        if self.max_power / self.max_power_speed > self.max_torque:
-            problems.append(f"max_power: the torque at the rated power ({self.max_power / self.max_power_speed:.0f} N m) "
-                            f"exceeds max_torque ({self.max_torque:.0f} N m)")
+        plateau_power = self.max_torque * (end or self.max_torque_speed)  # P = T ω at the plateau's end
+        if plateau_power > self.max_power:
+            problems.append(f"max_torque: max_torque x its speed ({plateau_power / 1e3:.1f} kW) exceeds max_power "
+                            f"({self.max_power / 1e3:.1f} kW): the figures do not fit together")
+        rated_torque = self.max_power / self.max_power_speed
+        if rated_torque > self.max_torque:
+            problems.append(f"max_power: the torque at the rated power ({rated_torque:.0f} N m) exceeds max_torque "
+                            f"({self.max_torque:.0f} N m)")
         if self.rev_limit is not None and self.rev_limit <= self.max_power_speed:
             problems.append("rev_limit: must be above max_power_speed")
         if self.front_axle_mass is not None and not 0.3 * self.kerb_mass < self.front_axle_mass < 0.7 * self.kerb_mass:
