@@ -110,6 +110,7 @@ nav:
       - Overview: api/index.md
       - The vdlab package: api/vdlab.md
       - Tires: api/tires.md
+      - From data to a vehicle: api/data-to-vehicle.md
       - Theory calculators:
           - The analysis package: api/analysis/index.md
           - Tires: api/analysis/tire_theory.md
