@@ -3,9 +3,9 @@
 Built on the tire API :mod:`vdlab.tires` (``from_params``, ``evaluate``,
 ``characteristics``); this module only chooses the loads and slips a course
 needs. Sources: Pacejka, *Tire and Vehicle Dynamics*, ch. 1 (characteristic
-curves, cornering and slip stiffness, peak friction); Gillespie,
-*Fundamentals of Vehicle Dynamics*, ch. 10 (cornering stiffness and its
-coefficient C/Fz).
+curves, cornering and slip stiffness, peak friction) and §4.3 (combined
+slip); Gillespie, *Fundamentals of Vehicle Dynamics*, ch. 10 (cornering
+stiffness and its coefficient C/Fz, the friction ellipse).
 
 Signs are the tire API's (ISO-W): a positive slip angle gives a negative Fy;
 stiffnesses are reported positive.
@@ -18,8 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from vdlab.analysis import check_array, check_choice
+from vdlab.errors import InputError, Problem
 
-__all__ = ["AxleTire", "TireCurves", "WHEELS", "vehicle_tire", "axle_tires", "tire_curves"]
+__all__ = ["AxleTire", "TireCurves", "CombinedSlip", "WHEELS", "vehicle_tire", "axle_tires", "tire_curves",
+           "combined_slip"]
 
 WHEELS = ("fl", "fr", "rl", "rr")
 
@@ -57,6 +59,22 @@ class TireCurves:
     fx: np.ndarray
     fy: np.ndarray
     mz: np.ndarray
+
+
+@dataclass(frozen=True)
+class CombinedSlip:
+    """Combined-slip forces of one tire at one load: load [N]; alpha [rad] (rows), kappa [-] (columns);
+    fx, fy [N] per (alpha, kappa); fx_peak, fy_peak [N] the pure-slip peaks mu_x Fz and mu_y Fz, the
+    semi-axes of the friction ellipse (fx/fx_peak)² + (fy/fy_peak)² = 1."""
+
+    wheel: str
+    load: float
+    alpha: np.ndarray
+    kappa: np.ndarray
+    fx: np.ndarray
+    fy: np.ndarray
+    fx_peak: float
+    fy_peak: float
 
 
 def vehicle_tire(vehicle, wheel: str):
@@ -99,3 +117,25 @@ def tire_curves(vehicle, wheel: str = "fl", loads=None, kappa=None, alpha=None) 
     lat = tires.evaluate(tire, fz[:, None], 0.0, a[None, :])
     return TireCurves(wheel=wheel, loads=fz, kappa=k, alpha=a, fx=np.asarray(fx), fy=np.asarray(lat.fy),
                       mz=np.asarray(lat.mz))
+
+
+def combined_slip(vehicle, wheel: str = "fl", load=None, alpha=None, kappa=None) -> CombinedSlip:
+    """Fx and Fy of ``wheel`` under combined slip at ``load`` [N] (default: its static load), for each slip
+    angle ``alpha`` [rad] (default 1, 2, 4, 8 deg) over the longitudinal slip ``kappa`` [-] (default -1, the
+    locked wheel, to +1, spinning), with the friction ellipse of its pure-slip peaks (Gillespie ch. 10)."""
+    from vdlab import tires
+
+    tire = vehicle_tire(vehicle, wheel)
+    if load is None:
+        fz = float(vehicle.derived.static_wheel_loads[WHEELS.index(wheel)])
+    else:
+        given = check_array("load", load, minimum=0.0, strict=True)
+        if given.size != 1:
+            raise InputError([Problem("load", f"expected one load [N], got {given.size}", load)])
+        fz = float(given.ravel()[0])
+    a = check_array("alpha", np.radians([1.0, 2.0, 4.0, 8.0]) if alpha is None else alpha).ravel()
+    k = check_array("kappa", np.linspace(-1.0, 1.0, 401) if kappa is None else kappa).ravel()
+    f = tires.evaluate(tire, fz, k[None, :], a[:, None])
+    peaks = tires.characteristics(tire, [fz])
+    return CombinedSlip(wheel=wheel, load=fz, alpha=a, kappa=k, fx=np.asarray(f.fx), fy=np.asarray(f.fy),
+                        fx_peak=float(peaks.mu_x[0]) * fz, fy_peak=float(peaks.mu_y[0]) * fz)

@@ -202,7 +202,7 @@ def vertical(vehicle: str = VehicleArg, out: Optional[Path] = OutOption,
 
 @theory_app.command()
 def tires(vehicle: str = VehicleArg, out: Optional[Path] = OutOption):
-    """Tire characteristics at the static loads and rolling resistance."""
+    """Tire characteristics and friction ellipse at the static loads, and rolling resistance."""
     from vdlab.analysis import resistance, tire_theory
     from vdlab.plots import diagrams
 
@@ -219,7 +219,7 @@ def tires(vehicle: str = VehicleArg, out: Optional[Path] = OutOption):
             (f"{s * KMH:.0f} km/h", f"{f:.4f}", f"{F:.0f} N", f"{P / 1e3:.2f} kW")
             for s, f, F, P in zip(rr.speed, rr.coefficient, rr.force, rr.power)],
             headers=("speed", "f", "force", "power"))
-        return {"tire_curves": diagrams.tire_curves(v)}
+        return {"tire_curves": diagrams.tire_curves(v), "friction_ellipse": diagrams.friction_ellipse(v)}
 
     _run(vehicle, out, body)
 

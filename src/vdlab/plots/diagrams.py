@@ -1,5 +1,6 @@
 """The diagrams of the theory: performance, braking distribution, lateral limits,
-bicycle-model frequency response, quarter-car transmissibility, tire curves, road loads.
+bicycle-model frequency response, quarter-car transmissibility, tire curves and friction ellipse,
+road loads.
 
 Each function draws the numbers of :mod:`vdlab.analysis` (it computes nothing
 new) and returns a :class:`matplotlib.figure.Figure` built without pyplot, so
@@ -15,7 +16,7 @@ from matplotlib.figure import Figure
 from vdlab.plots.timeseries import literal
 
 __all__ = ["performance_diagram", "braking_diagram", "braking_distribution_diagram", "lateral_limits",
-           "bicycle_frequency_response", "quarter_car_transmissibility", "tire_curves", "road_loads"]
+           "bicycle_frequency_response", "quarter_car_transmissibility", "tire_curves", "friction_ellipse", "road_loads"]
 
 KMH = 3.6
 
@@ -208,6 +209,29 @@ def tire_curves(vehicle, wheel: str = "fl") -> Figure:
     ax[0, 1].set(xlabel="slip angle α [deg]", ylabel="Fy [kN]", title="Fy (ISO-W)")
     ax[0, 2].set(xlabel="slip angle α [deg]", ylabel="Mz [N m]", title="Aligning moment")
     ax[0, 0].legend(fontsize=8)
+    return fig
+
+
+def friction_ellipse(vehicle, wheel: str = "fl") -> Figure:
+    """Combined slip of one of ``vehicle``'s tires at its static load: lateral force against longitudinal
+    force for constant slip angles over κ from the locked to the spinning wheel, inside the friction ellipse
+    of its pure-slip peaks."""
+    from vdlab.analysis import tire_theory as tt
+
+    c = tt.combined_slip(vehicle, wheel)
+    fig, ax = _figure(1, 1, 7.0, 4.8)
+    a = ax[0, 0]
+    t = np.linspace(0, np.pi, 181)  # the half of the turn the positive slip angles give
+    a.plot(c.fx_peak * np.cos(t) / 1e3, c.fy_peak * np.sin(t) / 1e3, "k--", lw=1,
+           label=f"friction ellipse μx Fz = {c.fx_peak / 1e3:.2f}, μy Fz = {c.fy_peak / 1e3:.2f} kN")
+    for j, alpha in enumerate(c.alpha):
+        a.plot(c.fx[j] / 1e3, -c.fy[j] / 1e3, label=f"α = {np.degrees(alpha):g} deg")
+    a.axhline(0, color="0.8", lw=0.6)
+    a.axvline(0, color="0.8", lw=0.6)
+    a.set(xlabel="longitudinal force Fx [kN] (braking < 0 < driving)", ylabel="lateral force −Fy [kN] (ISO-W)",
+          title=f"Tire {wheel}: combined slip at Fz = {c.load / 1e3:.2f} kN, κ from −1 to 1",
+          ylim=(-0.45 * c.fy_peak / 1e3, 1.1 * c.fy_peak / 1e3), aspect="equal")
+    a.legend(fontsize=7, loc="lower center", ncol=2)
     return fig
 
 
