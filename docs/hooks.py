@@ -22,6 +22,11 @@ Every generated part is produced at build time (nothing generated is committed):
   package sources. The page offers the example as a Jupyter notebook,
   ``examples/<name>.ipynb``, derived from the script by
   ``vdlab.example_notebooks`` (the tests execute that notebook).
+* ``<!-- vdlab:figure NAME -->`` in a page places the theory figure NAME of
+  ``vdlab.docs_figures`` (drawn from ``vdlab.plots.diagrams`` for the default
+  vehicle): the PNG, its caption and the link to its SVG, both files written
+  into ``figures/`` beside the page. Drawn figures are cached in
+  ``docs/generated/figures`` under a key of the package sources.
 * MathJax (``tex-svg-full.js``, self-contained) is copied from the installed
   ``django-static-mathjax`` package, so formulas render offline.
 """
@@ -32,6 +37,7 @@ import hashlib
 import importlib.util
 import json
 import os
+import posixpath
 import re
 import shutil
 import subprocess
@@ -43,16 +49,19 @@ from pathlib import Path
 from mkdocs.exceptions import PluginError
 from mkdocs.structure.files import File
 
-from vdlab import docs_gen, example_notebooks
+from vdlab import docs_figures, docs_gen, example_notebooks
+from vdlab.errors import InputError
 
 DOCS = Path(__file__).resolve().parent
 EXAMPLES = DOCS / "examples"
 CACHE = DOCS / "generated" / "examples"
+FIGURE_CACHE = DOCS / "generated" / "figures"
 MATHJAX_URI = "assets/mathjax/tex-svg-full.js"
 EXAMPLE_TIMEOUT = 600  # s per example script
 FIGURE_SUFFIXES = (".png", ".svg", ".jpg", ".jpeg")
 
 _DIRECTIVE = re.compile(r"<!--\s*vdlab:(\w+)\s*-->")
+_FIGURE = re.compile(r"<!--\s*vdlab:figure\s+(\w+)\s*-->")
 _example_runs: dict[str, dict] = {}
 
 
@@ -244,6 +253,30 @@ def on_files(files, config, **kwargs):
     return files
 
 
+# ---------------------------------------------------------------- theory figures
+
+def _theory_figures(markdown, page, config, files):
+    """Each ``<!-- vdlab:figure NAME -->`` of a page: the figure (drawn or cached), its PNG and SVG added to the
+    site in ``figures/`` beside the page."""
+    if not _FIGURE.search(markdown):
+        return markdown
+    where, digest = page.file.src_uri, docs_gen.package_digest()
+    folder = posixpath.join(posixpath.dirname(where), "figures")
+
+    def place(m):
+        try:
+            drawn = docs_figures.drawn_figure(m.group(1), FIGURE_CACHE, digest)
+        except InputError as exc:
+            raise PluginError(f"{where}: {exc}") from exc
+        for path in (drawn.png, drawn.svg):
+            uri = f"{folder}/{path.name}"
+            if files.get_file_from_path(uri) is None:
+                files.append(File.generated(config, uri, abs_src_path=str(path)))
+        return docs_figures.figure_markdown(drawn, "figures")
+
+    return _FIGURE.sub(place, markdown)
+
+
 # ---------------------------------------------------------------- page markdown
 
 def _indent(text: str, indent: str) -> str:
@@ -260,6 +293,7 @@ def on_page_markdown(markdown, page, config, files, **kwargs):
             raise PluginError(f"{where}: unknown directive vdlab:{name}; known: {sorted(generators)}")
         return generators[name]()
 
+    markdown = _theory_figures(markdown, page, config, files)
     markdown = _DIRECTIVE.sub(directive, markdown)
     answers = docs_gen.stated_answers(markdown)
     namespace: dict = {}

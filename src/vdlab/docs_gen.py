@@ -23,6 +23,7 @@ function                   source of truth
 ``exercise_blocks``        the ```` ```python exercise ```` blocks of an exercise page
 =========================  ====================================================
 
+The figures of the theory pages are declared in :mod:`vdlab.docs_figures`.
 The MkDocs hook ``docs/hooks.py`` calls these at build time; the tests in
 ``tests/docs/`` call them directly.
 

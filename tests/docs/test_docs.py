@@ -716,3 +716,86 @@ def test_a_failing_example_fails_and_a_good_one_is_embedded(tmp_path, monkeypatc
     bad.write_text("raise RuntimeError('this example is broken')\n", encoding="utf-8")
     with pytest.raises(PluginError, match="this example is broken"):
         hooks._run_example(bad, "digest")
+
+
+# ------------------------------------------------------------------ theory figures
+
+THEORY_UNITS = ("tires", "resistances", "performance", "braking", "lateral", "vertical")
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG"
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")  # the IHDR chunk
+
+
+def test_every_theory_page_shows_its_figures_for_the_default_vehicle(site):
+    from vdlab import docs_figures
+
+    vehicle = vdlab.load_vehicle(vdlab.DEFAULT_VEHICLE)
+    placed = []
+    for unit in THEORY_UNITS:
+        page = site / "theory" / f"{unit}.html"
+        figures = re.findall(r"<figure[^>]*>(.*?)</figure>", page.read_text(encoding="utf-8"), re.DOTALL)
+        assert figures, f"theory/{unit}.html has no figure"
+        for fig in figures:
+            src = re.search(r'<img[^>]* src="([^"]+\.png)"', fig).group(1)
+            png, svg = page.parent / src, (page.parent / src).with_suffix(".svg")
+            assert f'href="{src[:-4]}.svg"' in fig, f"theory/{unit}.html: {src} without the link to its SVG"
+            root = ElementTree.parse(svg).getroot()
+            assert root.tag == "{http://www.w3.org/2000/svg}svg", svg
+            width, height = _png_size(png)  # the same figure: the SVG has the PNG's aspect ratio
+            assert float(root.get("width").removesuffix("pt")) / float(root.get("height").removesuffix("pt")) \
+                == pytest.approx(width / height, rel=0.01), src
+            caption = _text(re.search(r"<figcaption>(.*?)</figcaption>", fig, re.DOTALL).group(1))
+            assert f"the {vehicle.data.info.vehicle_class} {vehicle.name}" in caption, caption
+            placed.append(png.stem)
+    assert sorted(placed) == sorted(docs_figures.FIGURES), "each declared figure is on a theory page, once"
+
+
+def test_theory_figures_are_drawn_once_per_tree(tmp_path, monkeypatch):
+    from vdlab import docs_figures
+    from vdlab.plots import diagrams
+
+    drawn = []
+    real = diagrams.road_loads
+    monkeypatch.setattr(diagrams, "road_loads", lambda v: drawn.append(v.name) or real(v))
+    first = docs_figures.drawn_figure("road_loads", tmp_path, "tree-1")
+    svg = first.svg.read_bytes()
+    assert docs_figures.drawn_figure("road_loads", tmp_path, "tree-1") == first
+    assert drawn == [vdlab.DEFAULT_VEHICLE], "an unchanged tree draws the figure once"
+    changed = docs_figures.drawn_figure("road_loads", tmp_path, "tree-2")
+    assert len(drawn) == 2 and changed.png != first.png and not first.png.parent.exists()  # the stale entry goes
+    assert changed.svg.read_bytes() == svg, "the same figure gives the same SVG (no date, fixed ids)"
+    assert [p.name for p in tmp_path.iterdir()] == [changed.png.parent.name]
+
+
+def test_an_unknown_theory_figure_fails_the_build():
+    from mkdocs.exceptions import PluginError
+
+    hooks = _hooks()
+    with pytest.raises(PluginError, match=r"test\.md: .*unknown theory figure 'nonsense'; known: tire_curves"):
+        hooks.on_page_markdown("text\n\n<!-- vdlab:figure nonsense -->\n", _page(), None, None)
+
+
+def test_the_manual_draws_the_figures_of_vdlab_theory(tmp_path, monkeypatch):
+    """Each figure of the manual is the one its `vdlab theory` command writes, from the same diagram function;
+    every figure the command writes is in the manual."""
+    from matplotlib.figure import Figure
+    from typer.testing import CliRunner
+
+    from vdlab import docs_figures
+    from vdlab.cli.theory import theory_app
+    from vdlab.plots import diagrams
+
+    calls = []
+    for name in diagrams.__all__:  # stand-ins: the command's numbers run, its figures are not drawn
+        monkeypatch.setattr(diagrams, name, lambda *a, _name=name, **k: calls.append(_name) or Figure((1, 1)))
+    for command in sorted({f.command for f in docs_figures.FIGURES.values()}):
+        declared = [f for f in docs_figures.FIGURES.values() if f.command == command]
+        calls.clear()
+        out = tmp_path / command
+        res = CliRunner().invoke(theory_app, [command, vdlab.DEFAULT_VEHICLE, "--out", str(out)])
+        assert res.exit_code == 0, res.output
+        assert sorted(p.stem for p in out.glob("*.png")) == sorted(f.name for f in declared), command
+        assert sorted(calls) == sorted(f.draw for f in declared), command
