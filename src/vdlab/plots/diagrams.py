@@ -16,7 +16,8 @@ from matplotlib.figure import Figure
 from vdlab.plots.timeseries import literal
 
 __all__ = ["performance_diagram", "braking_diagram", "braking_distribution_diagram", "lateral_limits",
-           "bicycle_frequency_response", "quarter_car_transmissibility", "tire_curves", "friction_ellipse", "road_loads"]
+           "bicycle_frequency_response", "quarter_car_transmissibility", "tire_curves", "friction_ellipse",
+           "road_loads"]
 
 KMH = 3.6
 
