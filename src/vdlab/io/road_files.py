@@ -81,13 +81,18 @@ def _unknown(name: str, valid) -> str:
 
 
 def read_road(path, **kwargs) -> RoadMap:
-    """Read a road from ``.csv`` or ``.toml`` by the file extension."""
+    """Read a road from ``.csv``, ``.toml`` or ``.xodr`` (:func:`vdlab.io.opendrive.read_opendrive`) by the
+    file extension."""
     suffix = Path(path).suffix.lower()
+    if suffix == ".xodr":
+        from vdlab.io.opendrive import read_opendrive
+
+        return read_opendrive(path, **kwargs)
     if suffix == ".csv":
         return read_road_csv(path, **kwargs)
     if suffix == ".toml":
         return read_road_toml(path, **kwargs)
-    raise InputError([Problem("road file", f"got {str(path)!r}, expected a .csv or .toml file")])
+    raise InputError([Problem("road file", f"got {str(path)!r}, expected a .csv, .toml or .xodr file")])
 
 
 # ------------------------------------------------------------------------ CSV
