@@ -367,9 +367,6 @@ def read_opendrive(path, road_id=None, lane: int | None = None, ds: float = DEFA
         theta = _curve_value(superelevation, s, piece_s)[0]
         return x, y, psi, kappa, z, grade, theta
 
-    if widths:
-        left = sum(w.at(np.array([s_begin]))[0][0] for k, w in widths.items() if k > 0)
-        right = sum(w.at(np.array([s_begin]))[0][0] for k, w in widths.items() if k < 0)
     name = road.get("name") or f"{Path(path).stem} road {road.get('id', '')}".strip()
     if lane is None:
         s = s_begin + _uniform(s_end - s_begin, ds)
