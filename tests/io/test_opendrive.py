@@ -197,6 +197,8 @@ LINE = '<geometry s="0" x="0" y="0" hdg="0" length="10"><line/></geometry>'
     (LINE, '<road id="2"><planView>' + LINE + '</planView></road>', {}, "holds 2 roads (id 1, 2): give road_id"),
     (LINE, "", {"road_id": 7}, "road_id: got '7', expected the id of one of the roads: 1"),
     (LINE, "", {"lane": 2}, "got lane 2, expected one of the lanes of the first lane section: [-1]"),
+    ('<geometry s="0" x="0" y="0" hdg="0" length="3"><arc curvature="-0.9"/></geometry>', "", {"lane": -1},
+     "lane: the centre line of lane -1 folds over itself at s = 0 m"),  # 1.75 m right of a 1.11 m radius
     (LINE + '<geometry s="0" x="10" y="0" hdg="0" length="10"><line/></geometry>', "", {},
      "geometry[2]@s: s = 0 m after 0 m, expected increasing s"),
 ])

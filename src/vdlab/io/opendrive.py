@@ -287,12 +287,8 @@ def _lanes(road, where: str, r: _Reader):
     return offset, widths
 
 
-def _lane_offset(lane: int, offset, widths, s, piece_s, where: str):
-    """Lateral position t (m, + left) of the centre of ``lane`` at ``s``."""
-    if lane not in widths:
-        ids = sorted(widths)
-        raise InputError([Problem(f"{where}.lane", f"got lane {lane}, expected one of the lanes of the first lane "
-                                  f"section: {ids}", lane)])
+def _lane_offset(lane: int, offset, widths, s, piece_s):
+    """Lateral position t (m, + left) of the centre of ``lane`` (a key of ``widths``) at ``s``."""
     sign = 1 if lane > 0 else -1
     t = _curve_value(offset, s, piece_s)[0].copy()
     for k in range(1, abs(lane)):
@@ -349,6 +345,9 @@ def read_opendrive(path, road_id=None, lane: int | None = None, ds: float = DEFA
     if lane is not None and not (isinstance(lane, (int, np.integer)) and not isinstance(lane, bool) and lane != 0):
         r.problems.append(Problem("lane", f"got {lane!r}, expected a lane id (a whole number, + left, - right, not 0)",
                                   lane))
+    elif lane is not None and int(lane) not in widths:
+        r.problems.append(Problem("lane", f"got lane {lane}, expected one of the lanes of the first lane section: "
+                                  f"{sorted(widths)}", lane))
     r.fail()
     for g in geometries:
         g.prepare(r)
@@ -384,23 +383,26 @@ def read_opendrive(path, road_id=None, lane: int | None = None, ds: float = DEFA
 
         def centre(s, piece_s):
             x, y, psi, kappa, z, grade, theta = at(s, piece_s)
-            t = _lane_offset(lane, offset, widths, s, piece_s, where)
+            t = _lane_offset(lane, offset, widths, s, piece_s)
             n = t * np.cos(theta)
-            return x - n * np.sin(psi), y + n * np.cos(psi), z + t * np.sin(theta), theta
+            return x - n * np.sin(psi), y + n * np.cos(psi), z + t * np.sin(theta), theta, psi
 
         # the lane's own arc length against the reference s, on a fine grid (chords of ds/8)
         fine = s_begin + _uniform(s_end - s_begin, ds / 8.0)
-        fx, fy, _, _ = centre(fine, fine)
-        arc = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(fx), np.diff(fy)))])
-        if not np.all(np.diff(arc) > 0):
-            raise InputError([Problem(f"{where}.lane", f"the centre line of lane {lane} folds over itself (its "
-                                      "offset exceeds the reference line's radius)", lane)], source)
+        fx, fy, _, _, fpsi = centre(fine, fine)
+        dx, dy = np.diff(fx), np.diff(fy)
+        along = dx * np.cos(fpsi[:-1]) + dy * np.sin(fpsi[:-1])
+        if not np.all(along > 0):  # the offset curve runs backwards where the offset exceeds the radius
+            k = int(np.argmax(~(along > 0)))
+            raise InputError([Problem("lane", f"the centre line of lane {lane} folds over itself at s = {fine[k]:g} m "
+                                      "(its offset exceeds the reference line's radius of curvature)", lane)], source)
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(dx, dy))])
         sigma = _uniform(float(arc[-1]), ds)
         s = np.interp(sigma, arc, fine)
-        x, y, z, theta = centre(s, s)
+        x, y, z, theta, _ = centre(s, s)
         h = _DIFF_STEP
-        xp, yp, zp, _ = centre(s + h, s)
-        xm, ym, zm, _ = centre(s - h, s)
+        xp, yp, zp, _, _ = centre(s + h, s)
+        xm, ym, zm, _, _ = centre(s - h, s)
         dx, dy, ddx, ddy = (xp - xm) / (2 * h), (yp - ym) / (2 * h), (xp - 2 * x + xm) / h**2, (yp - 2 * y + ym) / h**2
         speed = np.hypot(dx, dy)
         psi = np.unwrap(np.arctan2(dy, dx))
