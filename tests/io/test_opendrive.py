@@ -153,6 +153,20 @@ def test_param_poly3_both_ranges(tmp_path):
     assert 0.0 < end - 10.0 < 1e-3 * 10.0
 
 
+def test_poly3(tmp_path):
+    # v = 0.01 u^2 (poly3: u is the record's local x, not its arc length) to u = 30 m, hand-written
+    length = quad(lambda u: math.hypot(1.0, 0.02 * u), 0.0, 30.0, epsabs=1e-13)[0]
+    path = tmp_path / "poly3.xodr"
+    path.write_text(MINIMAL.format(geometry=f'<geometry s="0" x="10" y="5" hdg="0.3" length="{length!r}">'
+                                   '<poly3 a="0" b="0" c="0.01" d="0"/></geometry>', more=""))
+    road = read_opendrive(path)
+    x, y, _ = road.centreline(np.array([road.length]))
+    assert math.hypot(x[0] - (10 + 30 * math.cos(0.3) - 9 * math.sin(0.3)),
+                      y[0] - (5 + 30 * math.sin(0.3) + 9 * math.cos(0.3))) < MM
+    assert road.heading(np.array([road.length]))[0] == pytest.approx(0.3 + math.atan(0.6), abs=ANGLE)
+    assert road.curvature(np.array([road.length]))[0] == pytest.approx(0.02 / 1.36**1.5, abs=ANGLE)
+
+
 def test_elevation_and_superelevation(tmp_path):
     path = _write(tmp_path, [xodr.Line(100.0)],
                   elevation=[(0.0, 2.0, 0.03, 1e-4, -2e-6), (50.0, 3.75, 0.025, -1e-4, 1e-6)],
