@@ -248,3 +248,12 @@ def test_driver_follows_an_opendrive_arc(tmp_path, car):
     # has settled to 0.15 m at the end (0.08 m measured)
     assert np.max(np.abs(df.lateral_deviation)) < 0.5
     assert abs(df.lateral_deviation.iloc[-1]) < 0.15
+
+
+def test_road_id_picks_one_of_several(tmp_path):
+    path = tmp_path / "two.xodr"
+    second = ('<road id="b7"><planView><geometry s="0" x="0" y="0" hdg="0" length="25"><line/></geometry>'
+              '</planView></road>')
+    path.write_text(MINIMAL.format(geometry=LINE, more=second))
+    assert read_opendrive(path, road_id="b7").length == pytest.approx(25.0)
+    assert read_opendrive(path, road_id=1).length == pytest.approx(10.0)

@@ -388,7 +388,8 @@ def read_opendrive(path, road_id=None, lane: int | None = None, ds: float = DEFA
             return x - n * np.sin(psi), y + n * np.cos(psi), z + t * np.sin(theta), theta, psi
 
         # the lane's own arc length against the reference s, on a fine grid (chords of ds/8)
-        fine = s_begin + _uniform(s_end - s_begin, ds / 8.0)
+        coarse = _uniform(s_end - s_begin, ds)  # checks the station count against the limit at the given ds
+        fine = s_begin + np.linspace(0.0, coarse[-1], 8 * (coarse.size - 1) + 1)
         fx, fy, _, _, fpsi = centre(fine, fine)
         dx, dy = np.diff(fx), np.diff(fy)
         along = dx * np.cos(fpsi[:-1]) + dy * np.sin(fpsi[:-1])
