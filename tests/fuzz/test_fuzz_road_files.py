@@ -1,8 +1,10 @@
-"""Fuzzing of the road readers: mutated TOML chains and CSV station tables either give a road map that
-packs with finite tables, or raise InputError."""
+"""Fuzzing of the road readers: mutated TOML chains, CSV station tables and OpenDRIVE files either give a
+road map that packs with finite tables, or raise InputError."""
 
+import copy
 import math
 import tomllib
+import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
@@ -36,6 +38,51 @@ KEYS = ["type", "length", "radius", "angle", "grade", "bank", "bank_end", "frict
 CIRCLE = [(50 * math.sin(a / 20), 50 * (1 - math.cos(a / 20))) for a in range(40)]
 CSV_BASE = "x,y,z,bank,friction\n" + "".join(f"{x:.4f},{y:.4f},{0.01 * k:.3f},0.02,0.9\n"
                                             for k, (x, y) in enumerate(CIRCLE))
+
+XODR_BASE = (
+    '<OpenDRIVE><header/><road id="1" length="131"><planView>'
+    '<geometry s="0" x="0" y="0" hdg="0.1" length="20"><line/></geometry>'
+    '<geometry s="20" x="19.9" y="2.0" hdg="0.1" length="30"><arc curvature="0.02"/></geometry>'
+    '<geometry s="50" x="48.5" y="10.6" hdg="0.7" length="30"><spiral curvStart="0.02" curvEnd="-0.01"/></geometry>'
+    '<geometry s="80" x="70" y="30" hdg="0.85" length="21"><poly3 a="0" b="0" c="0.001" d="0"/></geometry>'
+    '<geometry s="101" x="83" y="46" hdg="0.9" length="30"><paramPoly3 aU="0" bU="30" cU="0" dU="0" aV="0" '
+    'bV="0" cV="1" dV="0" pRange="normalized"/></geometry></planView>'
+    '<elevationProfile><elevation s="0" a="1" b="0.02" c="0" d="0"/><elevation s="60" a="2.2" b="0.02" '
+    'c="-1e-4" d="0"/></elevationProfile><lateralProfile><superelevation s="0" a="0" b="0.001" c="0" d="0"/>'
+    '</lateralProfile><lanes><laneOffset s="0" a="0.2" b="0" c="0" d="0"/><laneSection s="0">'
+    '<left><lane id="1"><width sOffset="0" a="3.5" b="0" c="0" d="0"/></lane></left><center><lane id="0"/>'
+    '</center><right><lane id="-1"><width sOffset="0" a="3.25" b="0.001" c="0" d="0"/></lane><lane id="-2">'
+    '<width sOffset="0" a="3" b="0" c="0" d="0"/></lane></right></laneSection></lanes></road></OpenDRIVE>')
+
+
+def _mutate_xodr(rng) -> tuple[str, list[str]]:
+    root = ET.fromstring(XODR_BASE)
+    elements = list(root.iter())
+    done = []
+    for _ in range(rng.randint(1, 3)):
+        element = rng.choice(elements)
+        op = rng.random()
+        if op < 0.6 and element.attrib:
+            key = rng.choice(sorted(element.attrib))
+            value = rng.choice([repr(rng.choice(NUMBERS)), rng.choice(STRINGS), random_text(rng)])
+            element.set(key, value)
+            done.append(f"<{element.tag}> {key}={value!r}"[:80])
+        elif op < 0.75 and element.attrib:
+            key = rng.choice(sorted(element.attrib))
+            del element.attrib[key]
+            done.append(f"<{element.tag}> without {key}")
+        elif op < 0.85:
+            element.tag = rng.choice(["line", "arc", "spiral", "poly3", "paramPoly3", "geometry", "road", "lane",
+                                      "laneSection", "width", "x"])
+            done.append(f"tag {element.tag}")
+        else:
+            for parent in root.iter():
+                if element in list(parent):
+                    parent.append(copy.deepcopy(element))
+                    done.append(f"<{element.tag}> twice")
+                    break
+    return ET.tostring(root, encoding="unicode"), done
+
 
 # absurd numbers give numpy warnings on their way to an InputError
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
@@ -75,9 +122,16 @@ def _mutate_csv(rng) -> tuple[str, list[str]]:
 
 def test_mutated_road_files_give_a_road_or_input_error(tmp_path):
     for k, rng in mutation_loop("road_files"):
-        if rng.random() < 0.3:
+        kwargs = {}
+        pick = rng.random()
+        if pick < 0.25:
             text, done = _mutate_csv(rng)
             name = f"road{k % 8}.csv"
+        elif pick < 0.5:
+            text, done = _mutate_xodr(rng)
+            name = f"road{k % 8}.xodr"
+            kwargs = {"lane": rng.choice([None, 1, -1, -2])}
+            done.append(f"lane={kwargs['lane']}")
         else:
             tree, done = mutate_tree(rng, rng.choice(BASES), extra_keys=KEYS)
             text = dump_toml(tree)
@@ -92,7 +146,7 @@ def test_mutated_road_files_give_a_road_or_input_error(tmp_path):
         path.write_bytes(data)
         try:
             with time_bound():
-                usable(read_road(path))
+                usable(read_road(path, **kwargs))
         except InputError:
             record("road_files", "InputError")
             continue

@@ -257,3 +257,11 @@ def test_road_id_picks_one_of_several(tmp_path):
     path.write_text(MINIMAL.format(geometry=LINE, more=second))
     assert read_opendrive(path, road_id="b7").length == pytest.approx(25.0)
     assert read_opendrive(path, road_id=1).length == pytest.approx(10.0)
+
+
+def test_a_lane_needs_the_lanes_inside_it(tmp_path):
+    path = tmp_path / "gap.xodr"
+    path.write_text(MINIMAL.format(geometry=LINE, more="").replace('id="-1"', 'id="-2"'))  # no lane -1
+    with pytest.raises(InputError, match="lane -2 lies outside lane -1, which has no width here"):
+        read_opendrive(path, lane=-2)
+    assert read_opendrive(path).column("lane_width")[0] == pytest.approx(7.0)  # the reference line's corridor

@@ -348,6 +348,12 @@ def read_opendrive(path, road_id=None, lane: int | None = None, ds: float = DEFA
     elif lane is not None and int(lane) not in widths:
         r.problems.append(Problem("lane", f"got lane {lane}, expected one of the lanes of the first lane section: "
                                   f"{sorted(widths)}", lane))
+    elif lane is not None:
+        sign = 1 if lane > 0 else -1
+        inner = [sign * k for k in range(1, abs(int(lane))) if sign * k not in widths]
+        if inner:
+            r.problems.append(Problem(f"{where}.lanes.laneSection[1]", f"lane {lane} lies outside lane {inner[0]}, "
+                                      "which has no width here (expected the lanes 1, 2, ... on each side)", lane))
     r.fail()
     for g in geometries:
         g.prepare(r)
