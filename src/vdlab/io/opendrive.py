@@ -324,7 +324,7 @@ def read_opendrive(path, road_id=None, lane: int | None = None, ds: float = DEFA
     """
     source = str(path)[:200]
     data = read_bytes(path, "OpenDRIVE file", limits.MAX_TABLE_FILE_BYTES, where="OpenDRIVE file")
-    if re.search(rb"<!(DOCTYPE|ENTITY)", data[:1 << 16], re.IGNORECASE):  # no entity expansion ("billion laughs")
+    if re.search(rb"<!(DOCTYPE|ENTITY)", data, re.IGNORECASE):  # no entity expansion ("billion laughs")
         raise InputError([Problem("OpenDRIVE file", "holds a DOCTYPE or ENTITY declaration, expected none "
                                   "(OpenDRIVE uses neither)")], source)
     try:
