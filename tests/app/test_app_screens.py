@@ -114,6 +114,25 @@ def test_an_uploaded_road_is_read_in_memory_and_its_problems_name_the_line_not_a
     assert road.column("bank").max() == pytest.approx(0.02)
 
 
+def test_an_uploaded_opendrive_road_is_read_and_its_problems_name_the_element():
+    """A line then a 100 m radius arc (a quarter circle) as OpenDRIVE: 50 m + 157.08 m of road, ending 100 m to
+    the left of the line's end and heading 90 degrees."""
+    xodr = ('<OpenDRIVE><header/><road id="1" length="207.08"><planView>'
+            '<geometry s="0" x="0" y="0" hdg="0" length="50"><line/></geometry>'
+            '<geometry s="50" x="50" y="0" hdg="0" length="157.0796327"><arc curvature="0.01"/></geometry>'
+            '</planView><lanes><laneSection s="0"><right><lane id="-1"><width sOffset="0" a="3.5" b="0" c="0" '
+            'd="0"/></lane></right></laneSection></lanes></road></OpenDRIVE>')
+    road = cls.road_of({"name": cls.UPLOADED, "file": "bend.xodr", "toml": xodr})
+    assert road.length == pytest.approx(207.08, abs=0.01)
+    assert road.column("x")[-1] == pytest.approx(150.0, abs=1e-3)
+    assert road.column("y")[-1] == pytest.approx(100.0, abs=1e-3)
+    with pytest.raises(InputError) as info:
+        no_heading = xodr.replace('hdg="0" length="50"', 'length="50"')
+        cls.road_of({"name": cls.UPLOADED, "file": "bad.xodr", "toml": no_heading})
+    text = str(info.value)
+    assert "bad.xodr" in text and "missing attribute 'hdg'" in text and "vdlab-road-" not in text
+
+
 def capture_simulate(vehicle, maneuver, **execution):
     """A stand-in run that keeps what it was given (in the worker it would be pickled by reference)."""
     from vdlab.sim.result import Result

@@ -174,17 +174,17 @@ def parse_points(text, path: str = "path.points", what: str = "x, y in m", min_s
 
 @lru_cache(maxsize=32)
 def _road_file(text: str, name: str):
-    """A road read from ``text`` by the reader of its kind (:func:`read_road_csv` for a ``.csv`` name, else
-    :func:`read_road_toml`), through a private temporary file removed at once."""
+    """A road read from ``text`` by the reader of its kind (``.csv`` station table, ``.xodr`` OpenDRIVE, else
+    the TOML road file: :func:`vdlab.io.road_files.read_road`), through a private temporary file removed at once."""
     from vdlab.io.files import safe_file_name
-    from vdlab.io.road_files import read_road_csv, read_road_toml
+    from vdlab.io.road_files import read_road
 
-    suffix = ".csv" if name.lower().endswith(".csv") else ".toml"
+    suffix = next((s for s in (".csv", ".xodr") if name.lower().endswith(s)), ".toml")
     with tempfile.TemporaryDirectory(prefix="vdlab-road-") as folder:
         path = Path(folder) / f"{safe_file_name(Path(name).stem, default='road')}{suffix}"
         path.write_text(text, encoding="utf-8")
         try:
-            return read_road_csv(path) if suffix == ".csv" else read_road_toml(path)
+            return read_road(path)
         except InputError as exc:
             raise InputError([Problem(p.path, files.scrub(p.message), p.value) for p in exc.problems],
                              source=f"road file {name}") from None

@@ -117,7 +117,8 @@ def register(app, sessions) -> None:
     def upload(contents, filename, session_id):
         session = sessions.require(session_id)
         try:
-            name, raw = uploads.decoded(contents, filename, "road file", (".toml", ".csv"), field="road.file")
+            name, raw = uploads.decoded(contents, filename, "road file", (".toml", ".csv", ".xodr"),
+                                        field="road.file")
             text = uploads.text(raw, "road file", name, field="road.file")
             road = cls.road_of({"name": cls.UPLOADED, "file": name, "toml": text})
         except InputError as exc:
