@@ -72,8 +72,9 @@ def road_section() -> html.Div:
              for k, label, unit, default, doc in ROAD_FIELDS]
     return html.Div([
         html.H4("Road"),
-        html.Div([dcc.Upload(id="road-upload", children=html.Button("Upload road file (.toml, .csv or OpenDRIVE .xodr)...",
-                                                                      type="button"),
+        html.Div([dcc.Upload(id="road-upload",
+                             children=html.Button("Upload road file (.toml, .csv or OpenDRIVE .xodr)...",
+                                                  type="button"),
                              accept=".toml,.csv,.xodr", max_size=limits.MAX_UPLOAD_BYTES),
                   common.docs_link("model/road.md", "road files in the manual")], className="toolbar"),
         html.Div(id="road-upload-message"),
