@@ -10,6 +10,7 @@ from pathlib import Path
 import typer
 
 from vdlab.cli.errors import fail
+from vdlab.cli.outputs import check_file_target
 from vdlab.cli.terminal import console as make_console
 from vdlab.cli.terminal import safe
 from vdlab.errors import InputError, Problem
@@ -27,14 +28,9 @@ def estimate_cmd(specs: Path = typer.Argument(..., help="specs TOML file (manufa
     from vdlab.estimation import estimate
 
     try:
-        folder, exists = output.is_dir(), output.exists()
-    except OSError as exc:
-        fail(InputError([Problem("--output", f"cannot write {output}: {exc.strerror}", str(output))]))
-    if folder:
-        fail(InputError([Problem("--output", f"{output} is a folder, expected the path of a file to write "
-                                 "(e.g. my_car.toml)", str(output))]))
-    if exists and not force:
-        fail(InputError(f"{output} exists already (use --force to overwrite it)"))
+        check_file_target(output, "--output", force)
+    except InputError as exc:
+        fail(exc)
     try:
         result = estimate(specs)
     except InputError as exc:

@@ -61,3 +61,17 @@ def make_folder(folder: Path) -> Path:
         raise InputError([Problem("--out", f"cannot create the folder {folder}: {exc.strerror or exc}",
                                   str(folder))]) from None
     return folder
+
+
+def check_file_target(path: Path, field: str, force: bool) -> None:
+    """An InputError naming ``field`` unless ``path`` can be written as a new file (or replaced with ``force``):
+    not a folder, not an existing file without ``force``, a name the file system takes."""
+    try:
+        folder, exists = path.is_dir(), path.exists()
+    except OSError as exc:  # e.g. a name longer than the file system allows
+        raise InputError([Problem(field, f"cannot write {path}: {exc.strerror}", str(path))]) from None
+    if folder:
+        raise InputError([Problem(field, f"{path} is a folder, expected the path of a file to write "
+                                  "(e.g. my_car.toml)", str(path))])
+    if exists and not force:
+        raise InputError(f"{path} exists already (use --force to overwrite it)")

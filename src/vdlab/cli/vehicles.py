@@ -13,6 +13,7 @@ import typer
 from rich.table import Table
 
 from vdlab.cli.errors import fail
+from vdlab.cli.outputs import check_file_target
 from vdlab.cli.terminal import console as make_console
 from vdlab.cli.terminal import safe
 from vdlab.errors import InputError, Problem
@@ -124,14 +125,9 @@ def new_cmd(file: Path = typer.Argument(..., help="the file to write"),
             force: bool = typer.Option(False, "--force", help="overwrite an existing file")):
     """Write an editable copy of a vehicle, with a comment per parameter."""
     try:
-        folder, exists = file.is_dir(), file.exists()
-    except OSError as exc:  # e.g. a name longer than the file system allows
-        fail(InputError([Problem("FILE", f"cannot write {file}: {exc.strerror}", str(file))]))
-    if folder:
-        fail(InputError([Problem("FILE", f"{file} is a folder, expected the path of a file to write "
-                                 "(e.g. my_car.toml)", str(file))]))
-    if exists and not force:
-        fail(InputError(f"{file} exists already (use --force to overwrite it)"))
+        check_file_target(file, "FILE", force)
+    except InputError as exc:
+        fail(exc)
     v = _load(source)
     try:
         with atomic_path(file) as tmp:  # never half a vehicle file, even on Ctrl-C
