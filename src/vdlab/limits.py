@@ -32,7 +32,8 @@ MAX_ROAD_LENGTH = 1e7  # m, one primitive: a quarter of the Earth's circumferenc
 MAX_PROFILE_SAMPLES = 4_000_000  # 200 km of ISO 8608 roughness at 0.05 m, or 40 km of a bump at 0.01 m
 
 # -- time -------------------------------------------------------------------------------------------
-COMPILE_ESTIMATE_S = 90.0  # s: what a first run after an install or an update waits for the compiler (2-core laptop)
+COMPILE_ESTIMATE_S = 40.0  # s: a first run's wait for the compiler after an install or an update (idle 2-core
+#   laptop: 31 s measured on a fresh clone; two to three times that on a busy one)
 
 
 def count(n: float) -> str:

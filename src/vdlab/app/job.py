@@ -59,5 +59,5 @@ def stage_text(stage: str, elapsed: float) -> str:
     """What a job says while its worker compiles or loads the run loop, ``elapsed`` seconds in."""
     if stage == COMPILING:
         return (f"compiling the model (first run only): {elapsed:.0f} s of about "
-                f"{COMPILE_ESTIMATE_S:.0f} s on a 2-core laptop")
+                f"{COMPILE_ESTIMATE_S:.0f} s on an idle 2-core laptop")
     return f"loading the compiled model into a fresh worker: {elapsed:.0f} s"

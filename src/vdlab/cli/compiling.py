@@ -26,7 +26,7 @@ def cached() -> bool:
 def announce() -> None:
     """The one line that says the next run compiles the model, and for how long."""
     err_console.print(f"compiling the model: the first run after an install or an update waits about "
-                      f"{COMPILE_ESTIMATE_S:.0f} s (2-core laptop); later runs start in seconds", highlight=False)
+                      f"{COMPILE_ESTIMATE_S:.0f} s (idle 2-core laptop); later runs start in seconds", highlight=False)
 
 
 def spinner():
@@ -37,7 +37,7 @@ def spinner():
 def compile_cmd() -> None:
     """Compile the model ahead (or load it), so that no first run waits for it.
 
-    After an install or an update a first run otherwise waits about a minute and a half; with the compiled
+    After an install or an update a first run otherwise waits for it (about 40 s); with the compiled
     model already on disk this loads it and says so.
     """
     from vdlab.maneuvers.warm_up import warm_up
