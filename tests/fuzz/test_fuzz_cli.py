@@ -124,7 +124,9 @@ def _leaves(command, path=()):
 
 
 LEAVES = dict(_leaves(typer.main.get_command(app)))
-CHEAP = [p for p in LEAVES if p[0] not in ("run", "sweep", "compare", "theory")]
+# `compile` takes no input and runs the real model, which the faked loop cannot stand in for (it is tested in
+# tests/test_cli_compile.py)
+CHEAP = [p for p in LEAVES if p[0] not in ("run", "sweep", "compare", "theory", "compile")]
 
 
 def _paths(root: Path):
