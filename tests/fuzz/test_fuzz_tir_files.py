@@ -1,7 +1,8 @@
-"""Fuzzing of the .tir reader: mutated tyre property files either read and pack (MF 6.1 / 5.2 coefficients,
+"""Fuzzing of the .tir reader: mutated tyre property files either read and pack (MF 6.1 / 6.2 / 5.2 coefficients,
 nominal values) or raise InputError."""
 
 import math
+import warnings
 
 import pytest
 from fuzzing import (
@@ -21,8 +22,10 @@ from vdlab.model.tires.mf61 import mf_nominal, pack_mf
 from vdlab.params.vehicle import library_path
 
 BASE = (library_path() / "tires" / "MagicFormula61_Parameters.tir").read_text()
-BASES = [BASE, BASE.replace("FITTYP                   =    61", "FITTYP                   =    52")]  # MF 6.1, 5.2
-assert BASES[0] != BASES[1]
+_MF62 = BASE.replace("FITTYP                   =    61", "FITTYP                   =    62").replace(
+    "[VERTICAL]\n", "[VERTICAL]\nQ_FCY2 = 0.5\nQ_FYS1 = 0.01\nQ_CAM1 = 0.9\nQ_CAM3 = 0.6\n")  # MF 6.2 vertical keys
+BASES = [BASE, BASE.replace("FITTYP                   =    61", "FITTYP                   =    52"), _MF62]  # 6.1 5.2 6.2
+assert len(set(BASES)) == 3 and "Q_CAM1" in _MF62
 _UNITS = ["'meter'", "'mm'", "'inch'", "'furlong'", "'newton'", "'kN'", "'kg'", "'second'", "'radian'", "'deg'",
           "'pascal'", "'bar'", "'psi'", "meter", "''", "'METER'"]
 
@@ -64,7 +67,8 @@ def test_mutated_tir_files_pack_or_raise_input_error(tmp_path):
         path = tmp_path / f"tyre{k % 8}.tir"
         path.write_bytes(data)
         try:
-            with time_bound():
+            with time_bound(), warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
                 tir = read_tir(path)
                 p = pack_mf(tir)
                 nominal = mf_nominal(tir)
@@ -73,6 +77,8 @@ def test_mutated_tir_files_pack_or_raise_input_error(tmp_path):
             continue
         except Exception as exc:  # noqa: BLE001 - the property: nothing but InputError
             pytest.fail(report(text, done, exc))
+        # the one warning packing gives is the MF 6.2 vertical-model one
+        assert all("MF 6.2 vertical-model keys" in str(w.message) for w in caught), [str(w.message) for w in caught]
         # what the vehicle and the tire kernel read is finite in SI
         assert all(math.isfinite(v) for v in p) and all(math.isfinite(v) for v in nominal.values()), done
         record("tir_files", "read and packed")

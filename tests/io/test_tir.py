@@ -135,3 +135,14 @@ def test_numbers_beyond_tyre_data_are_refused(value):
     # 1e300 kN overflows in SI; 1e-320 m x 1e-320 N/m vanishes in the MF 5.2 contact-length log10
     with pytest.raises(InputError, match=f"line 2: PCY1: value '{value}' is outside the range of tyre data"):
         parse_tir(f"[LATERAL_COEFFICIENTS]\nPCY1 = {value}\n")
+
+
+def test_mf62_keys_read_like_any_other():
+    # an MF 6.2 file is the MF 6.1 layout with FITTYP 62 and a few more keys; the reader knows no version
+    text = TIR.read_text().replace("FITTYP                   =    61", "FITTYP                   =    62")
+    text = text.replace("[VERTICAL]\n", "[VERTICAL]\nQ_CAM1 = 0.9 $camber deflection\nQ_FCY2 = -0.5\n")
+    tir = parse_tir(text, "mf62.tir")
+    assert tir.get("MODEL", "FITTYP") == 62.0
+    assert tir.get("VERTICAL", "Q_CAM1") == 0.9 and tir.get("VERTICAL", "Q_FCY2") == -0.5
+    assert tir.lines[("VERTICAL", "Q_CAM1")] == tir.lines[("VERTICAL", "Q_FCY2")] - 1
+    assert tir.sections.keys() == read_tir(TIR).sections.keys()

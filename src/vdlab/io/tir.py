@@ -18,7 +18,9 @@ A ``.tir`` file is plain text made of sections::
 
 Every problem is reported as :class:`vdlab.errors.InputError` naming the file,
 the line number and what is wrong. Values are returned as written (no unit
-conversion here: :func:`vdlab.model.tires.mf61.pack_mf` converts to SI).
+conversion here: :func:`vdlab.model.tires.mf61.pack_mf` converts to SI). The reader
+knows no Magic Formula version: MF 5.2, 6.1 and 6.2 files read alike, and
+``pack_mf`` decides from ``[MODEL] FITTYP`` which keys it uses.
 """
 
 from __future__ import annotations

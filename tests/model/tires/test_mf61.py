@@ -360,11 +360,66 @@ def test_pack_errors_name_section_key_and_value(tir):
     del sections["LATERAL_COEFFICIENTS"]["PCY1"]
     with pytest.raises(InputError, match=r"\[LATERAL_COEFFICIENTS\] PCY1: is missing"):
         pack_mf(TirFile(path="x.tir", sections=sections))
-    with pytest.raises(InputError, match=r"FITTYP.*unsupported.*62"):
-        pack_mf(variant(tir, MODEL__FITTYP=62.0))
+    with pytest.raises(InputError, match=r"FITTYP.*unsupported.*63.*62 \(MF 6\.2\)"):
+        pack_mf(variant(tir, MODEL__FITTYP=63.0))
     with pytest.raises(InputError, match=r"\[UNITS\] LENGTH.*unknown unit.*furlong"):
         pack_mf(variant(tir, UNITS__LENGTH="furlong"))
     with pytest.raises(InputError, match=r"FNOMIN.*must be positive"):
         pack_mf(variant(tir, VERTICAL__FNOMIN=0.0))
     with pytest.raises(InputError, match=r"\[LATERAL_COEFFICIENTS\] PDY1.*expected a number"):
         pack_mf(variant(tir, LATERAL_COEFFICIENTS__PDY1="high"))
+
+
+# ---------------------------------------------------------------- MF 6.2 files
+def mf62_text(vertical: dict[str, float]) -> str:
+    """The sample file rewritten as an MF 6.2 property file: FITTYP 62 and the MF 6.2 vertical-model keys
+    ``vertical`` (the sample, an OptimumTire export, already has the ASPECT_RATIO, Q_RB*, ELLIPS_* and turn-slip
+    keys that MF 6.2 files carry and the kernel does not read)."""
+    text = TIR.read_text()
+    rows = "".join(f"{key:<25}=    {value!r}\n" for key, value in vertical.items())
+    for old, new in [
+        ("FITTYP                   =    61", "FITTYP                   =    62"),
+        ("Q_FCY                    =    0.26033", rows + "Q_FCY                    =    0.26033"),
+    ]:
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    return text
+
+
+def _grid(p):
+    """Outputs over combined slip, camber, load, pressure and both directions of travel."""
+    k, a, g, fz, vx, pr = (x.ravel() for x in np.meshgrid(
+        [-0.2, 0.0, 0.05], [-0.1, 0.0, 0.08], [0.0, 0.05], [0.0, 3000.0, 9000.0], [-5.0, 0.5, 20.0], [2.2e5, 2.9e5]))
+    return evaluate(p, fz, k, a, g, vx, pr)
+
+
+def test_mf62_file_packs_and_evaluates_as_mf61(tmp_path, recwarn):
+    mf62 = tmp_path / "mf62.tir"
+    mf62.write_text(mf62_text({"Q_FCY2": 0.0, "Q_FYS1": 0.0, "Q_FYS2": 0.0, "Q_CAM1": 0.0, "Q_CAM3": 0.0}))
+    tir62 = read_tir(mf62)
+    assert tir62.get("MODEL", "FITTYP") == 62.0 and tir62.get("VERTICAL", "Q_CAM3") == 0.0
+    p61, p62 = pack_mf(read_tir(TIR)), pack_mf(tir62)
+    assert not [w for w in recwarn if issubclass(w.category, UserWarning)]  # 6.2 keys at their 6.1 values: silent
+    assert np.array_equal(p62, p61)  # same coefficients, FITTYP packed as 61: the same kernel path
+    out61, out62 = _grid(p61), _grid(p62)
+    assert np.isfinite(out62).all() and np.abs(out62[:, OUT_FY]).max() > 1000.0
+    assert np.array_equal(out62, out61)  # bit for bit
+
+
+def test_mf62_vertical_keys_warn_once_and_leave_forces_alone(tmp_path):
+    mf62 = tmp_path / "mf62.tir"
+    mf62.write_text(mf62_text({"Q_FCY2": 0.5, "Q_FYS1": 0.0, "Q_CAM1": 0.9, "Q_CAM2": 0.0, "Q_CAM3": 0.6}))
+    with pytest.warns(UserWarning) as caught:
+        p62 = pack_mf(read_tir(mf62))
+    assert len(caught) == 1
+    message = str(caught[0].message)
+    assert "mf62.tir" in message and "Q_FCY2 = 0.5, Q_CAM1 = 0.9, Q_CAM3 = 0.6 are not used" in message
+    assert "Q_FYS1" not in message and "Q_CAM2" not in message  # at 0 MF 6.2 agrees with MF 6.1
+    assert np.array_equal(_grid(p62), _grid(pack_mf(read_tir(TIR))))
+
+
+def test_mf62_vertical_key_that_is_not_a_number(tmp_path):
+    mf62 = tmp_path / "mf62.tir"
+    mf62.write_text(mf62_text({"Q_CAM1": 0.9}).replace("Q_CAM1                   =    0.9", "Q_CAM1 = 'stiff'"))
+    with pytest.raises(InputError, match=r"\[VERTICAL\] Q_CAM1.*'stiff', expected a number"):
+        pack_mf(read_tir(mf62))

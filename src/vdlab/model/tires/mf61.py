@@ -42,6 +42,18 @@ QSY4 (Vx/V0)^4); relaxation lengths from PTX*/PTY*; contact length from
 Q_A1, Q_A2 (derived from the vertical stiffness when both are absent);
 PKY4 defaults to 2. Mx uses the same formula with the 6.1-only terms absent.
 
+MF 6.2 (FITTYP 62) files are read as MF 6.1: MF 6.2 keeps MF 6.1's force and
+moment equations and coefficients and changes the vertical model (the load as
+a function of deflection, hence the loaded radius), adding Q_FCY2 (deflection
+weight of the lateral-force term), Q_FYS1..3 (asymmetric shift for camber and
+lateral force) and Q_CAM1..3 (camber deflection, with [DIMENSION]
+ASPECT_RATIO), see the MF-Tyre 6.2 equation manual. Here Fz is an input and the
+loaded radius comes from the MF 6.1 equation A3.3, which is the MF 6.2 one
+with those keys at 0: a file that gives any of them another value packs with
+one warning naming them (only the ``MF_OUT_RL`` output would differ). Keys
+the kernel never reads (turn slip, contact width Q_RB*, enveloping ELLIPS_*)
+are ignored as in MF 6.1 files.
+
 Outputs beyond the common contract: ``MF_OUT_TWO_A`` (contact length 2a [m])
 and ``MF_OUT_RL`` (loaded radius [m]).
 
@@ -65,6 +77,7 @@ lengths, geometry) stays scalar.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -194,10 +207,35 @@ def _fittyp(tir: TirFile) -> int:
     code = int(raw) if float(raw).is_integer() else -1
     if code in (5, 6, 21) or 50 <= code <= 59:
         return 52
-    if code in (60, 61):
-        return 61
-    raise InputError([Problem("[MODEL] FITTYP", f"unsupported Magic Formula version {raw:g}; expected 61 (MF 6.1) "
-                              "or 52 (MF 5.2)", raw)], source=tir.path)
+    if code in (60, 61, 62):
+        return 61  # MF 6.2: the MF 6.1 kernel (see the module docstring, _MF62_VERTICAL)
+    raise InputError([Problem("[MODEL] FITTYP", f"unsupported Magic Formula version {raw:g}; expected 61 (MF 6.1), "
+                              "62 (MF 6.2) or 52 (MF 5.2)", raw)], source=tir.path)
+
+
+# MF 6.2 vertical-model keys (MF-Tyre 6.2 equation manual) with the value that makes MF 6.2's loaded radius MF 6.1's
+_MF62_VERTICAL = {("VERTICAL", "Q_FCY2"): 0.0, ("VERTICAL", "Q_FYS1"): 0.0, ("VERTICAL", "Q_FYS2"): 0.0,
+                  ("VERTICAL", "Q_FYS3"): 0.0, ("VERTICAL", "Q_CAM1"): 0.0, ("VERTICAL", "Q_CAM2"): 0.0,
+                  ("VERTICAL", "Q_CAM3"): 0.0}
+
+
+def _mf62_vertical(tir: TirFile) -> list[str]:
+    """The MF 6.2 vertical-model keys of ``tir`` whose value the MF 6.1 loaded radius cannot honour.
+
+    A key that is not a number raises :class:`InputError` like any coefficient.
+    """
+    problems, differing = [], []
+    for (section, key), neutral in _MF62_VERTICAL.items():
+        where, value = _lookup(tir, section, key)
+        if value is None:
+            continue
+        if isinstance(value, str):
+            problems.append(Problem(f"[{where}] {key}", f"is {value!r}, expected a number", value))
+        elif value != neutral:
+            differing.append(f"{key} = {value:g}")
+    if problems:
+        raise InputError(problems, source=tir.path)
+    return differing
 
 
 def pack_mf(tir: TirFile) -> np.ndarray:
@@ -219,8 +257,15 @@ def pack_mf(tir: TirFile) -> np.ndarray:
     InputError
         A required key is missing ("[LATERAL_COEFFICIENTS] PCY1 is missing"),
         a value is not a number, a unit is unknown or a size is not positive.
+
+    Warns
+    -----
+    UserWarning
+        An MF 6.2 file gives vertical-model keys that only MF 6.2's loaded
+        radius uses (one warning naming them; see the module docstring).
     """
     version = _fittyp(tir)
+    mf62 = tir.number("MODEL", "FITTYP") == 62.0
     factors = _unit_factors(tir)
     required = _REQUIRED | (_REQUIRED_61 if version == 61 else set())
     p = np.zeros(TIRE_NPAR)
@@ -258,6 +303,12 @@ def pack_mf(tir: TirFile) -> np.ndarray:
             y = math.log10(p[UNLOADED_RADIUS] * p[VERTICAL_STIFFNESS] / p[FNOMIN])
             p[Q_A1] = -0.0388 * y**3 + 0.2509 * y**2 - 0.6283 * y + 0.6279
             p[Q_A2] = 1.693 * p[Q_A1] ** 2
+    if mf62:
+        differing = _mf62_vertical(tir)
+        if differing:
+            warnings.warn(f"{tir.path}: MF 6.2 vertical-model keys {', '.join(differing)} are not used: the loaded "
+                          "radius follows MF 6.1 (A3.3, these keys at 0); forces and moments are unaffected",
+                          UserWarning, stacklevel=2)
     # vertical stiffness coefficient of the loaded-radius equation (A3.3)
     p[Q_FZ1] = math.sqrt(max((p[VERTICAL_STIFFNESS] * p[UNLOADED_RADIUS] / p[FNOMIN]) ** 2 - 4.0 * p[Q_FZ2], 0.0))
     return p
