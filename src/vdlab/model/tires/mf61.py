@@ -47,12 +47,14 @@ moment equations and coefficients and changes the vertical model (the load as
 a function of deflection, hence the loaded radius), adding Q_FCY2 (deflection
 weight of the lateral-force term), Q_FYS1..3 (asymmetric shift for camber and
 lateral force) and Q_CAM1..3 (camber deflection, with [DIMENSION]
-ASPECT_RATIO), see the MF-Tyre 6.2 equation manual. Here Fz is an input and the
-loaded radius comes from the MF 6.1 equation A3.3, which is the MF 6.2 one
-with those keys at 0: a file that gives any of them another value packs with
-one warning naming them (only the ``MF_OUT_RL`` output would differ). Keys
-the kernel never reads (turn slip, contact width Q_RB*, enveloping ELLIPS_*)
-are ignored as in MF 6.1 files.
+ASPECT_RATIO), see the MF-Tyre 6.2 equation manual; MFeval likewise branches
+on FITTYP 62 only for the deflection, loaded radius and vertical stiffness
+(its calculateRhoRl62), not for forces, moments, contact patch, relaxation
+lengths or Re. Here Fz is an input and the loaded radius comes from the MF 6.1
+equation A3.3, which is the MF 6.2 one with those keys at 0: a file that gives
+any of them another value packs with one warning naming them (only the
+``MF_OUT_RL`` output would differ). Keys the kernel never reads (turn slip,
+contact width Q_RB*, enveloping ELLIPS_*) are ignored as in MF 6.1 files.
 
 Outputs beyond the common contract: ``MF_OUT_TWO_A`` (contact length 2a [m])
 and ``MF_OUT_RL`` (loaded radius [m]).
