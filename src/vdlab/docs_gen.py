@@ -19,6 +19,7 @@ function                   source of truth
 ``cli_reference``          the ``vdlab`` command line (Typer/Click objects): one section per command
 ``api_reference``          ``vdlab.__all__`` (mkdocstrings renders each entry from its docstring)
 ``validation_table``       the JSON log written by :func:`record_validation`
+``leave_one_out_table``    :func:`vdlab.estimation.leave_one_out.rows` (computed at build time)
 ``run_snippet``            executes a Python snippet and returns its printed output
 ``exercise_blocks``        the ```` ```python exercise ```` blocks of an exercise page
 =========================  ====================================================
@@ -59,7 +60,7 @@ from typing import Any, Iterable
 
 __all__ = [
     "VALIDATION_ENV", "DEFAULT_VALIDATION_LOG", "validation_log_path", "record_validation", "read_validation",
-    "validation_table", "parameter_groups", "parameter_tables", "channel_tables", "state_table",
+    "validation_table", "leave_one_out_table", "parameter_groups", "parameter_tables", "channel_tables", "state_table",
     "maneuver_pages", "metric_table", "model_table", "sweep_metric_table", "signal_type_tables",
     "cli_commands", "cli_parameters", "CliParameter", "cli_reference", "API_RETURNED", "public_api", "api_reference",
     "run_snippet", "SnippetError", "Exercise", "exercise_blocks", "stated_answers", "package_digest",
@@ -748,6 +749,38 @@ def validation_table(path: str | os.PathLike | None = None) -> str:
     stamp = max(r.get("recorded", "") for r in records)
     return (f"{len(records)} cases, last recorded {stamp}.\n\n"
             + _table(("case", "quantity", "theory", "simulation", "error", "tolerance", "verdict", "reason"), rows))
+
+
+def _four_digits(x: float) -> str:
+    """4 significant digits, without an exponent for thousands (9372, 0.4731)."""
+    return f"{x:.0f}" if abs(x) >= 1000 else f"{x:.4g}"
+
+
+def leave_one_out_table(rows=None) -> str:
+    """Markdown: the estimation's leave-one-out check, per car and output (computed now, ~1.5 s).
+
+    ``rows`` defaults to :func:`vdlab.estimation.leave_one_out.rows`; a known miss shows its reason.
+    """
+    from vdlab.estimation import leave_one_out as loo
+
+    rows = loo.rows() if rows is None else rows
+    out = []
+    for r in rows:
+        unit = fmt_unit(r.unit)
+        if r.miss is not None:
+            verdict = f"known miss: {r.miss.reason}"
+        elif not r.meets_goal:
+            verdict = "**outside goal**"
+        elif abs(r.error) > loo.GOAL:  # inside the absolute floor only
+            verdict = f"within goal ({abs(r.estimated - r.full):.2f} {unit} ≤ {fmt_number(loo.UNDERSTEER_FLOOR)})"
+        else:
+            verdict = "within goal"
+        out.append((r.car, r.output, f"{_four_digits(r.full)} {unit}", f"{_four_digits(r.estimated)} {unit}",
+                    f"{100 * r.error:+.1f} %", verdict))
+    cars = len({r.car for r in rows})
+    return (f"{cars} library cars, each estimated from its brochure subset; goal {fmt_number(100 * loo.GOAL)} % "
+            f"(understeer gradient: {fmt_number(100 * loo.GOAL)} % or {fmt_number(loo.UNDERSTEER_FLOOR)} deg/g).\n\n"
+            + _table(("car", "output", "full file", "estimated", "error", "verdict"), out))
 
 
 # ------------------------------------------------------------------ executed snippets and exercises

@@ -632,6 +632,35 @@ def test_built_validation_page_shows_the_log(site):
         assert html_lib.escape(docs_gen.md_escape(r["quantity"]), quote=False) in html, r["quantity"]
 
 
+def test_leave_one_out_table_marks_misses_with_their_reason():
+    from vdlab.estimation.leave_one_out import MISSES, Row
+
+    miss = MISSES[("light_van", "front axle load")]
+    rows = [Row("light_van", "front axle load", "N", 9372.0, 11670.0, miss),
+            Row("suv", "top speed", "km/h", 207.2, 212.3, None),
+            Row("suv", "roll gradient", "deg/g", 6.0, 7.0, None),  # +16.7 %: outside the 10 % goal
+            Row("suv", "understeer gradient", "deg/g", 0.28, 0.47, None)]  # +68 % but 0.19 deg/g: the floor
+    table = docs_gen.leave_one_out_table(rows)
+    lines = {line.split(" | ")[0].lstrip("| ") + "/" + line.split(" | ")[1]: line for line in table.splitlines()
+             if line.startswith("| ") and " | " in line}
+    assert "9372 N" in lines["light_van/front axle load"] and "11670 N" in lines["light_van/front axle load"]
+    assert "+24.5 %" in lines["light_van/front axle load"] and f"known miss: {miss.reason}" in \
+        lines["light_van/front axle load"]
+    assert "+2.5 %" in lines["suv/top speed"] and lines["suv/top speed"].endswith("| within goal |")
+    assert "**outside goal**" in lines["suv/roll gradient"]
+    assert "within goal (0.19 deg/g ≤ 0.25)" in lines["suv/understeer gradient"]
+    assert table.startswith("2 library cars")
+
+
+def test_built_validation_page_shows_the_leave_one_out_table(site):
+    from vdlab.estimation.leave_one_out import MISSES
+
+    html = (site / "validation.html").read_text(encoding="utf-8")
+    assert "leave one out" in html.lower()
+    for (car, output), miss in MISSES.items():
+        assert html_lib.escape(f"known miss: {miss.reason}", quote=False) in html, (car, output)
+
+
 def test_pages_say_nothing_stale():
     stale = ("not yet mounted", "not yet re-exported", "does not call them yet", "is still the flat level road",
              "Open loop only", "neither `vdlab app`", "until the kernel above is wired in")

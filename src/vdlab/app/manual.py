@@ -93,7 +93,7 @@ def _generators() -> dict:
             "inputs": docs_gen.input_channel_table, "signals": docs_gen.signal_type_tables,
             "metrics": docs_gen.metric_table, "models": docs_gen.model_table,
             "sweep_metrics": docs_gen.sweep_metric_table, "cli": docs_gen.cli_reference,
-            "validation": docs_gen.validation_table}
+            "validation": docs_gen.validation_table, "leave_one_out": docs_gen.leave_one_out_table}
 
 
 def expand(markdown_text: str) -> str:
