@@ -63,6 +63,14 @@ FIGURE_SUFFIXES = (".png", ".svg", ".jpg", ".jpeg")
 _DIRECTIVE = re.compile(r"<!--\s*vdlab:(\w+)\s*-->")
 _FIGURE = re.compile(r"<!--\s*vdlab:figure\s+(\w+)\s*-->")
 _example_runs: dict[str, dict] = {}
+_build: dict[str, str] = {}  # what one build computes once (emptied when a build starts, in on_files)
+
+
+def _digest() -> str:
+    """The package digest that this build's cached example runs and theory figures are keyed by."""
+    if "digest" not in _build:
+        _build["digest"] = docs_gen.package_digest()
+    return _build["digest"]
 
 
 def _generators():
@@ -239,18 +247,16 @@ def _examples_index() -> str:
 def on_files(files, config, **kwargs):
     mj = _mathjax_source()
     files.append(File.generated(config, MATHJAX_URI, abs_src_path=str(mj)))
-    scripts = _example_scripts()
-    if scripts:
-        digest = docs_gen.package_digest()
-        for script in scripts:
-            run = _run_example(script, digest)
-            _example_runs[script.stem] = run
-            files.append(File.generated(config, f"examples/{script.stem}.md", content=_example_page(script, run)))
-            files.append(File.generated(config, f"examples/{script.stem}.ipynb",
-                                        content=example_notebooks.notebook_json(script)))
-            for f in run["figures"]:
-                rel = f.relative_to(run["dir"]).as_posix()
-                files.append(File.generated(config, f"examples/{script.stem}/{rel}", abs_src_path=str(f)))
+    _build.clear()  # a new build (mkdocs serve rebuilds): the sources may have changed
+    for script in _example_scripts():
+        run = _run_example(script, _digest())
+        _example_runs[script.stem] = run
+        files.append(File.generated(config, f"examples/{script.stem}.md", content=_example_page(script, run)))
+        files.append(File.generated(config, f"examples/{script.stem}.ipynb",
+                                    content=example_notebooks.notebook_json(script)))
+        for f in run["figures"]:
+            rel = f.relative_to(run["dir"]).as_posix()
+            files.append(File.generated(config, f"examples/{script.stem}/{rel}", abs_src_path=str(f)))
     return files
 
 
@@ -261,7 +267,7 @@ def _theory_figures(markdown, page, config, files):
     site in ``figures/`` beside the page."""
     if not _FIGURE.search(markdown):
         return markdown
-    where, digest = page.file.src_uri, docs_gen.package_digest()
+    where, digest = page.file.src_uri, _digest()
     folder = posixpath.join(posixpath.dirname(where), "figures")
 
     def place(m):
