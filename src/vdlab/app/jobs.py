@@ -33,7 +33,7 @@ session and in all; a job can be cancelled, and one over the wall-clock limit
 is stopped (:meth:`JobQueue.cancel`). :meth:`JobQueue.warm` submits a tiny run
 at server start, so the worker compiles (or loads) the run loop before the
 first run of a user. A worker's first job says what it waits for: the worker
-reports whether the compiled run loop was on disk (:func:`vdlab.app.tasks.model_cached`),
+reports whether the compiled run loop was on disk (:func:`vdlab.jit.run_loop_cached`),
 and until its first progress the job reads "compiling the model (first run
 only)" or "loading the compiled model"; jobs waiting behind a compiling worker say so.
 

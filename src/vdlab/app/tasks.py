@@ -51,16 +51,6 @@ def simulation_available() -> tuple[bool, str]:
     return True, ""
 
 
-def model_cached() -> bool:
-    """Whether the compiled run loop is on disk (:func:`vdlab.jit.run_loop_cached`): a fresh worker loads it in
-    seconds; without it, its first run compiles the model."""
-    try:
-        from vdlab.jit import run_loop_cached
-    except ImportError:
-        return False
-    return run_loop_cached()
-
-
 # -- a run as plain data --------------------------------------------------------------
 
 def _plain(value):

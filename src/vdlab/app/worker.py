@@ -61,9 +61,9 @@ def call(job_id: str, fn: Callable, args: tuple):
 
     global _ready
     if not _ready:  # looked up before the job's clock starts (it imports the compiler)
-        from vdlab.app.tasks import model_cached
+        from vdlab.jit import run_loop_cached
 
-        send("stage", LOADING if model_cached() else COMPILING)
+        send("stage", LOADING if run_loop_cached() else COMPILING)
     send("start", (os.getpid(), time.time()))
     try:
         value = fn(report, *args)
