@@ -193,6 +193,16 @@ def dump_toml(tree) -> str | None:
         return None
 
 
+def damaged_bytes(rng, text: str, done: list, rate: float) -> bytes:
+    """``text`` as UTF-8 (lone surrogates kept), damaged by :func:`mutate_bytes` with probability ``rate`` (the
+    damage noted in ``done``)."""
+    data = text.encode("utf-8", "surrogatepass")
+    if rng.random() < rate:
+        data, what = mutate_bytes(rng, data)
+        done.append(what)
+    return data
+
+
 def mutate_bytes(rng, data: bytes) -> tuple[bytes, str]:
     """Encoding and byte-level damage: another encoding, a BOM, stray bytes, truncation, NULs, CRLF."""
     op = rng.randrange(9)

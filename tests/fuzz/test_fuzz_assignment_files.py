@@ -4,7 +4,7 @@
 import tomllib
 
 import pytest
-from fuzzing import dump_toml, mutate_bytes, mutate_tree, mutation_loop, random_text, record, report, time_bound
+from fuzzing import damaged_bytes, dump_toml, mutate_tree, mutation_loop, random_text, record, report, time_bound
 
 from vdlab.assignments import parse_assignment
 from vdlab.assignments.grading import STATUSES, grade_answer
@@ -28,10 +28,7 @@ def test_mutated_assignment_files_read_or_raise_input_error(tmp_path):
         text = dump_toml(tree)
         if text is None:
             continue
-        data = text.encode("utf-8", "surrogatepass")
-        if rng.random() < 0.1:
-            data, what = mutate_bytes(rng, data)
-            done.append(what)
+        data = damaged_bytes(rng, text, done, 0.1)
         try:
             with time_bound():
                 raw = tomllib.loads(data.decode("utf-8", "replace"))

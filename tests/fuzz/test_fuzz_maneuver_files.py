@@ -6,8 +6,8 @@ import tomllib
 import numpy as np
 import pytest
 from fuzzing import (
+    damaged_bytes,
     dump_toml,
-    mutate_bytes,
     mutate_tree,
     mutation_loop,
     record,
@@ -60,10 +60,7 @@ def test_mutated_maneuver_files_give_a_maneuver_or_input_error(tmp_path):
         text = dump_toml(tree)
         if text is None:
             continue
-        data = text.encode("utf-8", "surrogatepass")
-        if rng.random() < 0.15:
-            data, what = mutate_bytes(rng, data)
-            done.append(what)
+        data = damaged_bytes(rng, text, done, 0.15)
         try:
             with time_bound():
                 usable(loads_maneuver(data.decode("utf-8", "replace"), base_dir=tmp_path))

@@ -11,8 +11,8 @@ import pytest
 from fuzzing import (
     NUMBERS,
     STRINGS,
+    damaged_bytes,
     dump_toml,
-    mutate_bytes,
     mutate_tree,
     mutation_loop,
     random_text,
@@ -138,10 +138,7 @@ def test_mutated_road_files_give_a_road_or_input_error(tmp_path):
             if text is None:
                 continue
             name = f"road{k % 8}.toml"
-        data = text.encode("utf-8", "surrogatepass")
-        if rng.random() < 0.15:
-            data, what = mutate_bytes(rng, data)
-            done.append(what)
+        data = damaged_bytes(rng, text, done, 0.15)
         path = tmp_path / name
         path.write_bytes(data)
         try:

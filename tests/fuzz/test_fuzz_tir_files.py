@@ -8,7 +8,7 @@ import pytest
 from fuzzing import (
     NUMBERS,
     STRINGS,
-    mutate_bytes,
+    damaged_bytes,
     mutation_loop,
     random_text,
     record,
@@ -60,10 +60,7 @@ def _mutate_lines(rng, text: str) -> tuple[str, list[str]]:
 def test_mutated_tir_files_pack_or_raise_input_error(tmp_path):
     for k, rng in mutation_loop("tir_files"):
         text, done = _mutate_lines(rng, rng.choice(BASES))
-        data = text.encode("utf-8", "surrogatepass")
-        if rng.random() < 0.2:
-            data, what = mutate_bytes(rng, data)
-            done.append(what)
+        data = damaged_bytes(rng, text, done, 0.2)
         path = tmp_path / f"tyre{k % 8}.tir"
         path.write_bytes(data)
         try:
