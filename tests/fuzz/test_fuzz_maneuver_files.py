@@ -51,6 +51,8 @@ def usable(maneuver) -> None:
 
 def test_mutated_maneuver_files_give_a_maneuver_or_input_error(tmp_path):
     (tmp_path / "steer.csv").write_text("time [s], steering [deg]\n0, 0\n1, 10\n2, 0\n")
+    # the car's first set-up (its tire kernels may compile on a cold cache) outside any input's time bound
+    usable(loads_maneuver(dump_toml(BASES[0]), base_dir=tmp_path))
     for k, rng in mutation_loop("maneuver_files"):
         tree, done = mutate_tree(rng, rng.choice(BASES), extra_keys=KEYS)
         if rng.random() < 0.1:
