@@ -35,7 +35,7 @@ from vdlab.model.tires.pacejka89 import A_1987, B_1987, C_1987, N_A, N_B, N_C, p
 
 __all__ = [
     "TireModel", "TireForces", "Characteristics", "dugoff", "pacejka89", "load_tir",
-    "from_params", "evaluate", "characteristics",
+    "from_params", "evaluate", "characteristics", "cornering_stiffness",
 ]
 
 DEFAULT_REFERENCE_SPEED = 60.0 / 3.6  # m/s, the usual flat-track test speed
@@ -344,9 +344,8 @@ def characteristics(tire: TireModel, loads) -> Characteristics:
     ix = np.argmax(np.abs(fx), axis=1)
     iy = np.argmax(np.abs(fy), axis=1)
     rows = np.arange(fz.size)
-    h = 1e-5
+    h = STIFFNESS_STEP
     dfx = evaluate(tire, fz[:, None], np.array([-h, h]), 0.0).fx
-    dfy = evaluate(tire, fz[:, None], 0.0, np.array([-h, h])).fy
     return Characteristics(
         loads=fz,
         mu_x=np.abs(fx[rows, ix]) / fz,
@@ -354,5 +353,18 @@ def characteristics(tire: TireModel, loads) -> Characteristics:
         kappa_peak=kap[ix],
         alpha_peak=alp[iy],
         slip_stiffness=(dfx[:, 1] - dfx[:, 0]) / (2 * h),
-        cornering_stiffness=-(dfy[:, 1] - dfy[:, 0]) / (2 * h),
+        cornering_stiffness=cornering_stiffness(tire, fz),
     )
+
+
+STIFFNESS_STEP = 1e-5  # slip step of the central differences at zero slip [-, rad]
+
+
+def cornering_stiffness(tire: TireModel, loads) -> np.ndarray:
+    """Cornering stiffness -dFy/dα at zero slip [N/rad] at each load [N]: the central difference of
+    :func:`characteristics` (same step, reference speed, zero camber, mu = 1) without its peak search, for
+    callers that need only the stiffness (the linear single-track model of every packed ESC car)."""
+    fz = _array("loads", loads, check_negative=True).ravel()
+    h = STIFFNESS_STEP
+    dfy = evaluate(tire, fz[:, None], 0.0, np.array([-h, h])).fy
+    return -(dfy[:, 1] - dfy[:, 0]) / (2 * h)

@@ -209,7 +209,7 @@ def cornering_stiffness(vehicle) -> CorneringStiffness:
         values = []
         for wheel, fz in zip(("fl", "fr", "rl", "rr"), loads):
             tire = tires.from_params(vehicle.data.tire.corner(wheel), vehicle.base_dir)
-            values.append(float(tires.characteristics(tire, [fz]).cornering_stiffness[0]))
+            values.append(float(tires.cornering_stiffness(tire, [fz])[0]))
         return CorneringStiffness(values[0] + values[1], values[2] + values[3], "tire model")
     except (ImportError, AttributeError, InputError) as exc:
         given = [vehicle.data.tire.corner(w).cornering_stiffness for w in ("fl", "fr", "rl", "rr")]

@@ -268,7 +268,7 @@ def esc_understeer_gradient(vehicle) -> float:
     # vehicle content and tire-file version, since a run packs its vehicle every time
     files = tuple(p.stat().st_mtime_ns if p is not None and p.exists() else None
                   for p in (vehicle.tir_path(w) for w in WHEELS))
-    key = (vehicle, files)
+    key = (vehicle.fingerprint, files)  # a digest: variants of one car share its name and its hash
     if key not in _ESC_GRADIENTS:
         if len(_ESC_GRADIENTS) >= 32:
             _ESC_GRADIENTS.clear()

@@ -146,10 +146,17 @@ class Vehicle:
         path.write_text(dumps_vehicle(data, comments=comments), encoding="utf-8")
         return path
 
+    @cached_property
+    def fingerprint(self) -> str:
+        """A digest of every parameter, tire files by resolved path: equal for equal vehicles. Computed once
+        per (immutable) vehicle, so that caches keyed by vehicle content cost a string compare."""
+        text = json.dumps(_comparable(self), sort_keys=True, default=str)
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
     def __eq__(self, other) -> bool:
         if not isinstance(other, Vehicle):
             return NotImplemented
-        return _comparable(self) == _comparable(other)
+        return self.fingerprint == other.fingerprint
 
     def __hash__(self):
         return hash(self.name)
