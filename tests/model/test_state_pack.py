@@ -22,7 +22,8 @@ def test_channel_registry_declares_the_required_channels():
     required = ("time x y z roll pitch yaw vx vy vz speed ax ay az roll_rate pitch_rate yaw_rate sideslip "
                 "steering_wheel_angle throttle brake_pedal gear engine_speed engine_torque").split()
     per_wheel = ("fx fy fz mz slip_ratio slip_angle wheel_speed steer_angle suspension_deflection "
-                 "suspension_force unsprung_z brake_torque drive_torque").split()
+                 "suspension_force unsprung_z brake_torque drive_torque spring_force damper_force stop_force "
+                 "rolling_resistance_force rolling_radius brake_pressure").split()
     names = set(channels.CHANNEL_NAMES)
     for n in required:
         assert n in names
@@ -31,7 +32,7 @@ def test_channel_registry_declares_the_required_channels():
         # per-wheel channels are contiguous FL, FR, RL, RR and CH_<BASE> points at FL
         assert [channels.channel_index(f"{n}_{w}") for w in state.WHEELS] == list(range(base, base + 4))
         assert getattr(channels, "CH_" + n.upper()) == base
-    assert channels.N_CHANNELS == len(channels.CHANNELS) > 40
+    assert channels.N_CHANNELS == len(channels.CHANNELS) >= 150  # every one documented: unit and description
     for c in channels.CHANNELS:
         assert c.unit and c.description and c.stage in channels.STAGES
 

@@ -33,7 +33,7 @@ from vdlab.errors import InputError, Problem
 from vdlab.io.channel_files import split_header
 
 TITLE = "Saved results"
-MAX_COLUMNS = 400  # the registry has ~120 channels; a file with many more is not a vdlab result
+MAX_COLUMNS = 400  # the registry has ~170 channels; a file with many more is not a vdlab result
 MAX_MEMBERS = 200  # files in an uploaded zip (a run folder holds a handful)
 MAX_UNZIPPED_BYTES = 4 * limits.MAX_RESULTS_UPLOAD_BYTES  # one member, unpacked (a zip bomb stops here)
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]{0,63}$")

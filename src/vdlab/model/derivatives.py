@@ -87,6 +87,8 @@ from vdlab.sim.channels import (
     CH_AERO_ROLL_MOMENT,
 )
 from vdlab.sim.channels import CH_ESC_PRESSURE, CH_ESC_TORQUE_REDUCTION
+from vdlab.sim.channels import CH_BRAKE_PRESSURE, CH_DAMPER_FORCE, CH_ROLLING_RADIUS, CH_ROLLING_RESISTANCE_FORCE, \
+    CH_SPRING_FORCE, CH_STOP_FORCE
 from vdlab.sim.inputs import IN_BRAKE, IN_CLUTCH, IN_GEAR, IN_ROAD_FRICTION, IN_STEERING_WHEEL, IN_THROTTLE, \
     IN_WIND_DIRECTION, IN_WIND_SPEED
 
@@ -351,6 +353,7 @@ def stage_tire_outputs(x, P, work, lanes, R, tmp2, xdot):
         vxw = work[CH_WHEEL_VX + i]
         re = lane_output(lanes, i, OUT_RE)
         work[W_RE + i] = re
+        work[CH_ROLLING_RADIUS + i] = re
         v_sx = vxw - omega * re  # longitudinal slip speed of the contact point
         v_sy = work[W_WHEEL_VY + i]
         vabs = abs(vxw)
@@ -411,6 +414,9 @@ def stage_suspension(x, P, tables, work):
         f_jack = jacking_force(P[P_SIDE + i], P[P_AXLE_SIGN + i], P[P_TRANSVERSAL_RATIO + i],
                                P[P_LONGITUDINAL_RATIO + i], work[kf], work[kf + 1])
         work[CH_SUSPENSION_FORCE + i] = f_spring + f_damp + f_stop
+        work[CH_SPRING_FORCE + i] = f_spring
+        work[CH_DAMPER_FORCE + i] = f_damp
+        work[CH_STOP_FORCE + i] = f_stop
         work[CH_ANTI_ROLL_BAR_FORCE + i] = f_bar
         work[CH_JACKING_FORCE + i] = f_jack
         s_total = f_spring + f_damp + f_stop + f_bar + f_jack
@@ -474,6 +480,8 @@ def stage_actuators(x, P, tables, abs_mode, work, xdot):
         else:
             t_b = brake_torque_on_wheel(bcap[i], omega, work[W_OMEGA_EPS + i])
         work[CH_BRAKE_TORQUE + i] = t_b
+        work[CH_ROLLING_RESISTANCE_FORCE + i] = -m_rr / re  # the moment's force at the contact, opposing the spin
+        work[CH_BRAKE_PRESSURE + i] = bcap[i] / P[P_BRAKE_CAPACITY + i]  # capacity over full-pedal capacity
         work[W_WSPD + i] = omega
         work[W_WTQ + i] = t_b - work[CH_FX + i] * re + m_rr
         work[W_WIN + i] = P[P_WHEEL_INERTIA + i]

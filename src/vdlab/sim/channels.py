@@ -139,6 +139,19 @@ _PER_WHEEL = (
     ("wheel_vx", "m/s", "tires", "Contact-point velocity along the wheel x axis", "kinematics"),
     ("surface_friction", "1", "road", "Friction scaling under the tire: road map (per side) times μ_road",
      "road"),
+    ("spring_force", "N", "suspension", "Coil-spring force on the body, preload included (positive up)",
+     "suspension"),
+    ("damper_force", "N", "suspension", "Damper force on the body (positive up: the wheel moving into bump)",
+     "suspension"),
+    ("stop_force", "N", "suspension", "Bump or rebound stop force on the body (positive up; 0 inside the "
+     "clearances)", "suspension"),
+    ("rolling_resistance_force", "N", "wheels", "Rolling-resistance force (f0 + fv v²) Fz at the contact, "
+     "positive opposing the wheel's spin (its moment on the wheel over the rolling radius)", "actuators"),
+    ("rolling_radius", "m", "wheels", "Effective rolling radius R_e of the tire at its load (v = ω R_e in free "
+     "rolling)", "road"),
+    ("brake_pressure", "1", "brakes", "Brake pressure at the wheel as a fraction of the full-pedal pressure: the "
+     "pedal through the proportioning valve, the ABS valve and any stability-control request together (the "
+     "wheel's brake torque capacity over its full-pedal torque)", "actuators"),
 )
 
 
