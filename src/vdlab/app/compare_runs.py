@@ -2,9 +2,9 @@
 
 :func:`compare_task` rebuilds the tab's vehicle and maneuver and runs them
 through the models picked, as ``vdlab compare`` does
-(:func:`vdlab.cli.compare.compare_models`): a standard test is run by the full
+(:func:`vdlab.sim.ladder.compare_models`): a standard test is run by the full
 model (by its runner) and its recorded inputs drive the simpler models
-(:func:`vdlab.cli.compare.replayed_inputs`). Each simulation is checked
+(:func:`vdlab.sim.ladder.replayed_inputs`). Each simulation is checked
 against the app's size limits first. The results come back as payloads
 (:func:`vdlab.app.tasks.payload`), one per model; a model that cannot run the
 maneuver gives its reason instead of a payload, and the others still run.
@@ -19,7 +19,7 @@ from vdlab.errors import InputError
 def compare_task(report, simulate, vehicle_store: dict, maneuver_spec: dict | None, models: list,
                  execution: dict) -> dict:
     """model -> ``{"payload": ...}`` or ``{"error": reason}``, in the order of ``models``."""
-    from vdlab.cli.compare import replayed_inputs
+    from vdlab.sim.ladder import replayed_inputs
     from vdlab.sim.ladder import check_model, simulate_model
 
     vehicle = specs.vehicle_from_store(vehicle_store)

@@ -3,7 +3,7 @@
 The screen of ``vdlab compare``: the models picked run as one job of the
 shared queue (:func:`vdlab.app.compare_runs.compare_task`); yaw rate, lateral
 acceleration and sideslip against time and the trajectories are drawn one
-line per model, with the table of peaks of :func:`vdlab.cli.compare.peaks`.
+line per model, with the table of peaks of :func:`vdlab.sim.ladder.peaks`.
 The models and their descriptions are those the ladder declares
 (:data:`vdlab.sim.ladder.MODELS`, :data:`~vdlab.sim.ladder.MODEL_DESCRIPTIONS`).
 """
@@ -77,7 +77,7 @@ def figure(results: dict):
 
 
 def peaks_table(results: dict, errors: dict) -> html.Table:
-    from vdlab.cli.compare import peaks
+    from vdlab.sim.ladder import peaks
 
     head = ("model", "max |yaw rate| [deg/s]", "max |a_y| [m/s²]", "max |sideslip| [deg]", "final speed [km/h]",
             "stop")

@@ -29,6 +29,8 @@ from vdlab.cli.outputs import default_folder, make_folder, output_folder
 from vdlab.cli.terminal import console, safe
 from vdlab.errors import InputError, Problem
 from vdlab.io.files import atomic_path
+# the comparison itself sits with the model ladder, below the interfaces that show it (this command, the app)
+from vdlab.sim.ladder import compare_models, peaks, replayed_inputs
 
 __all__ = ["compare_cmd", "compare_models", "plot_compare", "peaks", "replayed_inputs"]
 
@@ -53,53 +55,6 @@ def parse_models(text: str) -> list[str]:
     if problems:
         raise InputError(problems)
     return names
-
-
-def compare_models(vehicle, maneuver, models, **execution) -> dict:
-    """model name -> Result of the same vehicle and maneuver (a standard test: see :func:`replayed_inputs`)."""
-    from vdlab.maneuvers import resolve
-    from vdlab.sim import simulate as sim
-    from vdlab.sim.ladder import simulate_model
-    from vdlab.sim.sweep import is_standard
-
-    vehicle = sim._vehicle(vehicle)
-    maneuver = maneuver if is_standard(maneuver) else resolve(maneuver)
-    if not is_standard(maneuver):
-        return {name: simulate_model(name, vehicle, maneuver, **execution) for name in models}
-    test = maneuver.run(vehicle, **execution)  # the full model runs the test: its series, its metrics
-    replay = replayed_inputs(test)
-    return {name: test if name == "full" else simulate_model(name, vehicle, replay) for name in models}
-
-
-def replayed_inputs(result):
-    """The driver inputs a run recorded, as an open-loop maneuver: steering-wheel angle, accelerator and
-    brake pedals against time, the initial speed, and the gear held at its first value."""
-    from vdlab.maneuvers import OpenLoop
-    from vdlab.maneuvers.signals import Table as SignalTable
-
-    t = tuple(float(x) for x in result.time)
-
-    def recorded(channel):
-        return SignalTable(t, tuple(float(x) for x in result[channel].to_numpy()))
-
-    name = getattr(result.maneuver, "name", "run")
-    return OpenLoop(steering_wheel=recorded("steering_wheel_angle"), throttle=recorded("throttle"),
-                    brake=recorded("brake_pedal"), duration=float(result.stop_time),
-                    initial_speed=float(result["speed"].iloc[0]), initial_gear=int(round(result["gear"].iloc[0])),
-                    name=f"{name} (inputs of the full model's run)")
-
-
-def peaks(results: dict) -> list[dict]:
-    """Per model: peak |yaw rate| [deg/s], |a_y| [m/s²], |sideslip| [deg] and the final speed [km/h]."""
-    rows = []
-    for name, res in results.items():
-        rows.append({"model": name,
-                     "max_yaw_rate_deg_s": float(res["yaw_rate"].abs().max() * DEG),
-                     "max_ay_m_s2": float(res["ay"].abs().max()),
-                     "max_sideslip_deg": float(res["sideslip"].abs().max() * DEG),
-                     "final_speed_km_h": float(res["speed"].iloc[-1] * 3.6),
-                     "stop_reason": res.stop_reason})
-    return rows
 
 
 def plot_compare(results: dict, title: str = ""):

@@ -66,7 +66,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vdlab.analysis import check_positive
+from vdlab.checks import check_positive
 from vdlab.errors import InputError, Problem
 from vdlab.jit import jit
 

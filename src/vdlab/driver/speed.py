@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vdlab.analysis import check_array
+from vdlab.checks import check_array
 from vdlab.errors import InputError, Problem
 from vdlab.jit import jit
 from vdlab.model.powertrain import full_load_torque

@@ -67,7 +67,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from vdlab.analysis import check_positive
+from vdlab.checks import check_positive
 from vdlab.driver.path import wrap_angle
 from vdlab.errors import InputError, Problem
 from vdlab.jit import jit
