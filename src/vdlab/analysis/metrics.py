@@ -20,7 +20,7 @@ from vdlab.errors import InputError, Problem
 
 __all__ = ["step_response", "frequency_response", "steady_state_circular", "sis_amplitude", "swd_profile",
            "swd_amplitudes", "sine_with_dwell", "fishhook_profile", "two_wheel_lift", "braking",
-           "turn_response", "split_mu", "acceleration", "butter_zero_phase"]
+           "turn_response", "split_mu", "split_mu_launch", "acceleration", "butter_zero_phase"]
 
 G = 9.81
 DEG = math.pi / 180.0
@@ -427,6 +427,25 @@ def split_mu(data, t0: float, first_limit: float = 120 * DEG, total_limit: float
     out["correction_within_limits"] = float(out["steering_correction_2s"] <= first_limit
                                             and out["steering_correction"] <= total_limit)
     return out
+
+
+def split_mu_launch(data, t0: float, after: float) -> dict:
+    """Split-μ acceleration: deviations, steering correction and speed gained from t0 to t0 + ``after``.
+
+    Lateral deviation is measured as in :func:`split_mu`, from the straight
+    line through the position at t0 along ψ(t0), + left. Keys:
+    ``heading_deviation`` ψ(t0 + after) − ψ(t0) [rad], ``lateral_deviation``
+    [m], ``steering_correction`` max |δ_H − δ_H(t0)| over the window [rad],
+    ``speed_gained`` v(t0 + after) − v(t0) [m/s].
+    """
+    t, x, y, yaw, d, v = _get(data, "time", "x", "y", "yaw", "steering_wheel_angle", "speed")
+    tn = t0 + after
+    x0, y0, p0, d0 = _at(t, x, t0), _at(t, y, t0), _at(t, yaw, t0), _at(t, d, t0)
+    window = (t >= t0) & (t <= tn)
+    return {"heading_deviation": _at(t, yaw, tn) - p0,
+            "lateral_deviation": -(_at(t, x, tn) - x0) * math.sin(p0) + (_at(t, y, tn) - y0) * math.cos(p0),
+            "steering_correction": float(np.max(np.abs(d[window] - d0))),
+            "speed_gained": _at(t, v, tn) - _at(t, v, t0)}
 
 
 # --- longitudinal performance ------------------------------------------------------------------

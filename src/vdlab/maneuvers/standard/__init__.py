@@ -10,7 +10,9 @@ module             maneuvers
 ``steady_state``   ISO 4138: constant_radius, constant_steering_angle, constant_speed_circle
 ``lane_change``    ISO 3888-1 double_lane_change, ISO 3888-2 obstacle_avoidance (speed search)
 ``transient``      ISO 7401: step_steer_response, sine_steer_response, swept_sine, pulse_steer
-``braking``        stopping_distance (ISO 21994), split_mu_braking, braking_in_turn (ISO 7975)
+``braking``        stopping_distance (ISO 21994), braking_in_turn (ISO 7975)
+``split_mu``       split_mu_braking (ISO 14512 / UN R13-H), split_mu_acceleration (launch); both with
+                   ``compare_controls`` (:mod:`~vdlab.maneuvers.standard.controls`: a control on and off)
 ``power_off``      power_off_in_turn (ISO 9816)
 ``longitudinal``   acceleration_0_100, elasticity, max_speed, gradeability, coast_down_test
 ``esc``            slowly_increasing_steer, sine_with_dwell (FMVSS 126 / UN R140), fishhook
@@ -23,7 +25,7 @@ module             maneuvers
 """
 
 from vdlab.maneuvers.standard import (braking, crosswind, esc, lane_change, longitudinal,  # noqa: F401
-                                      power_off, steady_state, transient)
+                                      power_off, split_mu, steady_state, transient)
 from vdlab.maneuvers.standard.common import StandardManeuver, run
 
 __all__ = ["StandardManeuver", "run", "names"]

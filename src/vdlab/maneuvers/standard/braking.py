@@ -1,5 +1,5 @@
-"""Braking tests: straight-line stop (ISO 21994 style), split-μ braking (ISO 14512 / UN R13-H), ISO 7975
-braking in a turn.
+"""Braking tests: straight-line stop (ISO 21994 style), ISO 7975 braking in a turn (split-μ braking:
+:mod:`vdlab.maneuvers.standard.split_mu`).
 
 ``shared/docs/standards.md`` §6: scopes are [V]; every speed, pedal timing,
 deceleration level and evaluation time is [R] and an overridable value.
@@ -17,8 +17,7 @@ from vdlab.analysis import metrics as mt
 from vdlab.errors import InputError, Problem
 from vdlab.maneuvers import OpenLoop
 from vdlab.maneuvers.signals import Constant, Ramp, Step, Table
-from vdlab.maneuvers.standard.common import G, M, V, declare, finish, frame, require_closed_loop, simulate_run, \
-    steady_point
+from vdlab.maneuvers.standard.common import G, M, V, declare, finish, frame, simulate_run, steady_point
 
 APPLY = V("apply_time", "s", "0.15 s", "time for the pedal to reach its level (≈ 0.1-0.2 s)", "R")
 BRAKE_AT = V("brake_time", "s", "1 s", "time t0 the brake is applied", "R")
@@ -76,82 +75,6 @@ declare("stopping_distance", "ISO 21994:2007 (stopping distance, straight line, 
            "cut-out speed + 1 m/s)"),
          M("lock_time", "s", "first wheel lock after t0 (nan if none)"),
          M("lock_share", "1", "share of the braking time with a wheel locked")], run_stop)
-
-
-# -- split-μ ---------------------------------------------------------------------
-
-SPLIT_LEAD = 20.0  # m of road behind the start: the whole car stands on the map
-
-
-def _split_run(vehicle, values, ex, fixed: bool):
-    """One split-μ stop on a straight road map with per-side friction; the driver steers up to t0 and, with
-    ``fixed``, the wheel is held from t0 (open loop), otherwise the driver keeps the lane to standstill."""
-    ClosedLoop = require_closed_loop()
-    from vdlab.road.map import RoadMap
-
-    v, t0 = values["speed"], values["brake_time"]
-    length = SPLIT_LEAD + 20.0 + v * (t0 + 1.0) + v ** 2 / (2 * 0.3 * G)
-    hi, lo = values["friction_high"], values["friction_low"]
-    left, right = (hi, lo) if values["low_side"] == "right" else (lo, hi)
-    road = RoadMap.from_stations(s=[0.0, length], friction_left=[left, left], friction_right=[right, right],
-                                 lane_width=[20.0, 20.0], name="split-mu")
-    kw = dict(path=road, speed=v, start=SPLIT_LEAD, initial_speed=v, duration=t0 + 1.0 + v / (0.25 * G),
-              brake=Ramp(start=t0, end=t0 + values["apply_time"], to_value=values["pedal"]),
-              clutch=Step(time=t0, to_value=1.0), throttle=Constant(0.0), speed_control_until=t0,
-              stop_at_path_end=False, name="split_mu_braking")
-    if fixed:
-        kw["hold_steering_from"] = t0
-    return simulate_run(vehicle, ClosedLoop(**kw), ex, stop_on_standstill=True)
-
-
-def run_split_mu(vehicle, values, ex):
-    """Split-μ stop: the yaw response with the steering wheel held, then the steering correction the
-    path-following driver needs to keep the lane (two runs)."""
-    t0 = values["brake_time"]
-    held = _split_run(vehicle, values, ex, fixed=True)
-    driven = _split_run(vehicle, values, ex, fixed=False)
-    out = {}
-    for key, val in mt.split_mu(_upto(frame(held), t0 + 2.0), t0).items():
-        if key.startswith(("yaw", "lateral")):
-            out[key] = val
-    corr = mt.split_mu(_upto(frame(driven), t0 + 2.0), t0)
-    out.update({k: corr[k] for k in ("steering_correction_2s", "steering_correction", "correction_within_limits")})
-    d = frame(driven)
-    d["speed"] = np.where(d["speed"] < 0.05, 0.0, d["speed"])
-    try:
-        out["stopping_distance"] = mt.braking(d)["stopping_distance"]
-    except InputError:
-        out["stopping_distance"] = math.nan
-    hi, lo = values["friction_high"], values["friction_low"]
-    out["surface_valid"] = float(hi >= 0.5 and hi >= 2.0 * lo)  # UN R13-H: k_H ≥ 0.5, k_H/k_L ≥ 2
-    return finish(held, out, runs=[held, driven])
-
-
-def _upto(d, t_end):
-    """Channels extended to ``t_end`` by holding the last sample (a run that stopped early at standstill)."""
-    t = d["time"]
-    if t[-1] >= t_end:
-        return d
-    extra = np.arange(t[-1] + 0.01, t_end + 0.01, 0.01)
-    return {k: np.concatenate((a, np.full(extra.size, a[-1]) if k != "time" else extra)) for k, a in d.items()}
-
-
-declare("split_mu_braking", "ISO 14512:1999 (straight-line braking on split μ); limits of UN R13-H Annex 6",
-        "Split-μ braking: yaw and lateral deviation with the steering fixed, steering correction closed loop",
-        [V("speed", "m/s", "50 km/h", "initial speed v0", "R"),
-         V("friction_high", "1", "1.0", "friction scale k_H of the high-μ side (≥ 0.5)", "R"),
-         V("friction_low", "1", "0.3", "friction scale k_L of the low-μ side (k_H/k_L ≥ 2)", "R"),
-         V("low_side", "text", "right", "side of the low-μ surface", "R", ("left", "right")),
-         V("pedal", "1", "1.0", "brake pedal level (full ABS)", "R"), APPLY, BRAKE_AT],
-        [M("yaw_1s", "rad", "yaw angle change 1 s after t0, steering fixed"),
-         M("yaw_2s", "rad", "yaw angle change 2 s after t0, steering fixed"),
-         M("lateral_deviation_1s", "m", "lateral deviation 1 s after t0, steering fixed (+ left)"),
-         M("lateral_deviation_2s", "m", "lateral deviation 2 s after t0, steering fixed"),
-         M("steering_correction_2s", "rad", "largest steering correction in the first 2 s (≤ 120°)"),
-         M("steering_correction", "rad", "largest steering correction (≤ 240°)"),
-         M("correction_within_limits", "bool", "1 when both corrections are inside the limits"),
-         M("stopping_distance", "m", "stopping distance of the driven run"),
-         M("surface_valid", "bool", "1 when the surface meets k_H ≥ 0.5 and k_H/k_L ≥ 2 (UN R13-H)")], run_split_mu)
 
 
 # -- ISO 7975 braking in a turn --------------------------------------------------
