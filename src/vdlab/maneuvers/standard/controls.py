@@ -119,9 +119,15 @@ def table(result):
     "off" value (the switch's name and the two states in the column names)."""
     import pandas as pd
 
+    from vdlab.errors import InputError, Problem
+
     entry = result.maneuver.entry
     chosen = result.maneuver.values.get("compare_controls", NONE)
-    label = switch(chosen).label if chosen != NONE else "controls"
+    if chosen == NONE:
+        raise InputError([Problem("compare_controls", f"the test {entry.name} ran once ({NONE}); run it with "
+                                  "compare_controls = one of " + ", ".join(s.name for s in switches())
+                                  + " to table a control on and off", chosen)])
+    label = switch(chosen).label
     off_names = {m.name for m in off_metrics(entry.metrics)}
     rows = [{"metric": m.name, "unit": m.unit, f"{label} on": result.metrics.get(m.name),
              f"{label} off": result.metrics.get(m.name + OFF_SUFFIX)}
