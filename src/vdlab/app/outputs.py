@@ -5,7 +5,10 @@ The channel picker lists the channel registry (:data:`vdlab.sim.channels.CHANNEL
 grouped as it is declared; values are shown in display units. Any number of
 channels can be picked: the time plot shows them a page of
 :data:`~vdlab.app.limits.MAX_PLOTTED_CHANNELS` at a time. Several runs of this
-tab can be overlaid, each in one colour on every plot (:func:`run_colors`).
+tab can be overlaid, each in one colour on every plot (:func:`run_colors`). Runs of one vehicle and
+maneuver that differ only in the switches of its control systems (ABS, ESC...: the ``brakes.*_enabled``
+flags, :mod:`vdlab.maneuvers.standard.controls`) are one comparison: they share a colour, the run with
+fewer systems on is dashed, and the legend names each run's switch states (:func:`run_styles`).
 CSV and MAT downloads are streamed by a Flask route (:mod:`vdlab.app.downloads`,
 ``Result.to_csv`` and ``Result.to_mat``), so that a long run's file arrives
 whatever its size.
@@ -149,9 +152,61 @@ def _label(job) -> str:
     return f"{job.id} {job.label}"
 
 
+DASHES = ("solid", "dash", "dot", "dashdot")  # the runs of one control comparison, most systems on first
+
+
+def _switches(result) -> tuple | None:
+    """The run's control switches as ((name, on), ...), or None for a run without its vehicle (a loaded file)."""
+    from vdlab.maneuvers.standard import controls
+
+    vehicle = getattr(result, "vehicle", None)
+    return tuple(controls.states(vehicle).items()) if vehicle is not None else None
+
+
+def run_styles(runs) -> dict[str, dict]:
+    """job id -> ``{"color", "dash", "state"}`` of that run on every plot.
+
+    Each run has its own colour (the order the runs were picked in), except that runs of one vehicle and
+    maneuver whose control switches differ form a comparison: one colour, solid for the run with the most
+    systems on and dashed for the others, and ``state`` the switch states for the legend (``ABS on, ESC
+    off``; empty where the picked runs do not differ in them)."""
+    families: list[dict] = []
+    of_run: dict[str, dict] = {}
+    for job, result in runs:
+        switches = _switches(result)
+        key = (getattr(getattr(result, "vehicle", None), "name", None), getattr(result.maneuver, "name", None))
+        family = next((f for f in families if switches is not None and f["key"] == key
+                       and switches not in f["states"]), None)
+        if family is None:
+            family = {"key": key, "states": [], "color": RUN_PALETTE[len(families) % len(RUN_PALETTE)]}
+            families.append(family)
+        family["states"].append(switches)
+        of_run[job.id] = {"family": family, "switches": switches}
+    differ = len({r["switches"] for r in of_run.values() if r["switches"] is not None}) > 1
+    out = {}
+    for job_id, r in of_run.items():
+        family, switches = r["family"], r["switches"]
+        ranked = sorted(family["states"], key=lambda st: -sum(on for _, on in st) if st else 0)
+        state = ", ".join(f"{name.upper()} {'on' if on else 'off'}" for name, on in switches) \
+            if differ and switches is not None else ""
+        out[job_id] = {"color": family["color"], "dash": DASHES[ranked.index(switches) % len(DASHES)],
+                       "state": state}
+    return out
+
+
 def run_colors(runs) -> dict[str, str]:
-    """job id -> the colour of that run on every plot (the order the runs were picked in)."""
-    return {job.id: RUN_PALETTE[i % len(RUN_PALETTE)] for i, (job, _) in enumerate(runs)}
+    """job id -> the colour of that run on every plot (see :func:`run_styles`)."""
+    return {job_id: style["color"] for job_id, style in run_styles(runs).items()}
+
+
+def _line(styles, job) -> dict:
+    return dict(color=styles[job.id]["color"], dash=styles[job.id]["dash"])
+
+
+def _name(styles, job) -> str:
+    """The legend entry of a run: its label, and its control switches where the picked runs differ in them."""
+    state = styles[job.id]["state"]
+    return f"{_label(job)} ({state})" if state else _label(job)
 
 
 def time_figure(runs, channels) -> go.Figure:
@@ -166,7 +221,7 @@ def time_figure(runs, channels) -> go.Figure:
     # the gap in pixels, as the fraction of the height make_subplots takes (it must stay below 1/(rows - 1))
     spacing = min(GAP_PX / height, 0.5 / max(rows - 1, 1))
     fig = make_subplots(rows=rows, cols=1, shared_xaxes=True, vertical_spacing=spacing)
-    colors = run_colors(runs)
+    styles = run_styles(runs)
     legend = set()
     for i, name in enumerate(channels, start=1):
         for job, result in runs:
@@ -174,8 +229,8 @@ def time_figure(runs, channels) -> go.Figure:
                 continue
             unit = result.units.get(name, "")
             shown, factor = common.display(unit, name)
-            fig.add_scatter(x=result.df.index.values, y=result.df[name].values * factor, name=f"{_label(job)}",
-                            legendgroup=job.id, showlegend=job.id not in legend, line=dict(color=colors[job.id]),
+            fig.add_scatter(x=result.df.index.values, y=result.df[name].values * factor, name=_name(styles, job),
+                            legendgroup=job.id, showlegend=job.id not in legend, line=_line(styles, job),
                             row=i, col=1)
             legend.add(job.id)
             fig.update_yaxes(title_text=f"{name} [{shown}]" if shown else name, row=i, col=1, title_font_size=11)
@@ -186,11 +241,11 @@ def time_figure(runs, channels) -> go.Figure:
 
 def _xy(runs, x, y, title, xlabel, ylabel, scale=1.0, equal=False) -> go.Figure:
     fig = go.Figure()
-    colors = run_colors(runs)
+    styles = run_styles(runs)
     for job, result in runs:
         if x in result.df.columns and y in result.df.columns:
             fig.add_scatter(x=result.df[x].values * scale, y=result.df[y].values * scale, mode="lines",
-                            name=_label(job), line=dict(color=colors[job.id]))
+                            name=_name(styles, job), line=_line(styles, job))
     fig.update_layout(title=title, height=380, margin=dict(l=60, r=10, t=40, b=40))
     fig.update_xaxes(title=xlabel)
     fig.update_yaxes(title=ylabel)
@@ -246,7 +301,7 @@ def tire_friction(vehicle):
 def ellipse_figure(runs) -> go.Figure:
     fig = make_subplots(rows=1, cols=4, subplot_titles=[w.upper() for w in WHEELS], horizontal_spacing=0.05)
     theta = np.linspace(0, 2 * math.pi, 181)
-    colors = run_colors(runs)
+    styles = run_styles(runs)
     friction = {job.id: tire_friction(result.vehicle) if result.vehicle is not None else None for job, result in runs}
     for k, wheel in enumerate(WHEELS, start=1):
         for job, result in runs:
@@ -254,8 +309,8 @@ def ellipse_figure(runs) -> go.Figure:
             fx, fy, fz = (f"{n}_{wheel}" for n in ("fx", "fy", "fz"))
             if not {fx, fy, fz} <= set(df.columns):
                 continue
-            fig.add_scatter(x=df[fy].values / 1e3, y=df[fx].values / 1e3, mode="lines", name=_label(job),
-                            legendgroup=job.id, showlegend=k == 1, line=dict(color=colors[job.id]), row=1, col=k)
+            fig.add_scatter(x=df[fy].values / 1e3, y=df[fx].values / 1e3, mode="lines", name=_name(styles, job),
+                            legendgroup=job.id, showlegend=k == 1, line=_line(styles, job), row=1, col=k)
             mu = friction[job.id]
             if mu:
                 mux, muy = mu[wheel[0]]
@@ -305,8 +360,9 @@ def metrics_table(runs) -> html.Div | dash_table.DataTable:
         if doc:
             about[key] = doc
 
+    styles = run_styles(runs)
     for job, result in runs:  # the metrics of standard maneuvers first, in their declared order
-        label = _label(job)
+        label = _name(styles, job)
         declared = _declared_metrics(result.maneuver)
         metrics = dict(result.metrics or {})
         for name, decl in declared.items():
@@ -323,7 +379,7 @@ def metrics_table(runs) -> html.Div | dash_table.DataTable:
             shown, text = metric_text(value, unit, key)
             put(key, shown, label, text)
     for job, result in runs:
-        label = _label(job)
+        label = _name(styles, job)
         put("stop reason", "", label, result.stop_reason)
         put("stop time", "s", label, common.fmt(result.stop_time, 5))
         summary = result.summary()
@@ -333,7 +389,7 @@ def metrics_table(runs) -> html.Div | dash_table.DataTable:
                 if entry.get(stat) is not None:
                     put(f"{stat} {name}", shown, label, common.fmt(entry[stat] * factor, 5))
     columns = [{"id": "quantity", "name": "quantity"}, {"id": "unit", "name": "unit"}] + \
-        [{"id": _label(job), "name": _label(job)} for job, _ in runs]
+        [{"id": _name(styles, job), "name": _name(styles, job)} for job, _ in runs]
     data = list(rows.values())
     return dash_table.DataTable(id="metrics-table", columns=columns, data=data,
                                 tooltip_data=[{"quantity": about.get(r["quantity"], "")} for r in data],
