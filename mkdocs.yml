@@ -146,6 +146,7 @@ nav:
       - Braking: exercises/braking.md
       - Lateral dynamics: exercises/lateral.md
       - Vertical dynamics: exercises/vertical.md
+      - Control systems on and off: exercises/controls.md
       - Parameters from test data: exercises/fitting.md
   - Validation: validation.md
   - Bibliography: bibliography.md

@@ -583,6 +583,28 @@ HAND = {"tires-1": _hand_tires_1, "aero-1": _hand_aero_1, "performance-1": _hand
         "braking-3": _hand_braking_3, "lateral-3": _hand_lateral_3, "vertical-3": _hand_vertical_3,
         "fitting-3": lambda: 0.9 * 1.1632,  # the tested tire's PDX1: the sample file's, 10 % lower
         "lateral-4": _hand_lateral_4}
+def _hand_controls_1():
+    # ABS at the tire's peak on a road of k = 0.5: s = v²/(2 k μ_x g) + v t_apply/2 (pedal ramp of 0.15 s)
+    from vdlab import tires
+    from vdlab.analysis.tire_theory import vehicle_tire
+
+    car = vdlab.load_vehicle("compact_hatchback")
+    mu = float(tires.characteristics(vehicle_tire(car, "fl"), [FZ_FRONT]).mu_x[0])
+    v = 100 / 3.6
+    return v * v / (2 * 0.5 * mu * G) + v * 0.15 / 2
+
+
+def _hand_controls_2():
+    # locked brakes on split μ: M = (k_H − k_L) μ_s m g/2 · t/2, μ_s of the tire at κ = −1 and 12.5 m/s
+    from vdlab import tires
+    from vdlab.analysis.tire_theory import vehicle_tire
+
+    car = vdlab.load_vehicle("compact_hatchback")
+    mu_s = -float(tires.evaluate(vehicle_tire(car, "fl"), FZ_FRONT, -1.0, 0.0, vx=12.5).fx) / FZ_FRONT
+    return (1.0 - 0.3) * mu_s * M * G / 2 * (1.549 + 1.520) / 4
+
+
+HAND["controls-3"] = lambda: 0.9 * G / (80 / 3.6)  # the ESC reference's cap μ g/v at 80 km/h
 # exercises that need the simulation: the stated answer is the model's; the hand calculation is the theory the
 # text compares it with, within the tolerance the text explains
 SIMULATED = {
@@ -597,6 +619,8 @@ SIMULATED = {
     "vertical-2": (_hand_vertical_2, 0.045),
     "fitting-1": (_hand_fitting_1, 0.001),  # each wheel's own loaded radius and its slip: +0.02 %
     "fitting-2": (_hand_fitting_2, 0.01),  # K grows with a_y across the fitted 0.5-2 m/s^2: +0.5 %
+    "controls-1": (_hand_controls_1, 0.04),  # rear tires' higher peak and drag, less the ABS cycling: -2 %
+    "controls-2": (_hand_controls_2, 0.10),  # load moves to the low-μ side as the car yaws and slides: -8 %
 }
 UNITS = ("tires", "aerodynamics", "performance", "braking", "lateral", "vertical")
 
