@@ -178,3 +178,24 @@ def test_launch_with_an_open_differential(car):
         assert m[key] == m[f"{key}_off"], key
     even = run("split_mu_acceleration", car, friction_high="0.3").metrics
     assert abs(even["heading_deviation"]) < 1e-3
+
+
+def test_launch_metrics_of_a_straight_line_at_an_angle():
+    """Hand-made channels: a car moving at 30° heading along a line offset 0.5 m to the left of the line of
+    t0 and yawing 0.1 rad/s, speeding up at 2 m/s²: the lateral deviation is the offset, the heading change
+    0.1·after, the speed gained 2·after, the steering correction the largest |δ − δ(t0)| in the window."""
+    from vdlab.analysis import metrics as mt
+
+    t = np.linspace(0.0, 4.0, 401)
+    p0 = math.radians(30.0)
+    s = 5.0 * t
+    offset = np.where(t >= 2.0, 0.5, 0.0)
+    data = {"time": t, "x": s * math.cos(p0) - offset * math.sin(p0), "y": s * math.sin(p0) + offset * math.cos(p0),
+            "yaw": p0 + 0.1 * np.clip(t - 1.0, 0.0, None), "steering_wheel_angle": 0.2 * np.sin(t),
+            "speed": 1.0 + 2.0 * t}
+    m = mt.split_mu_launch(data, 1.0, 2.5)
+    assert m["lateral_deviation"] == pytest.approx(0.5, abs=1e-9)
+    assert m["heading_deviation"] == pytest.approx(0.25, abs=1e-9)
+    assert m["speed_gained"] == pytest.approx(5.0, abs=1e-9)
+    window = (t >= 1.0) & (t <= 3.5)
+    assert m["steering_correction"] == pytest.approx(np.max(np.abs(0.2 * np.sin(t[window]) - 0.2 * math.sin(1.0))))
