@@ -57,10 +57,20 @@ def test_switches_are_the_brakes_enabled_flags_of_the_schema(monkeypatch):
 
 
 def test_an_unknown_control_names_the_value_and_the_choices(car):
+    """In Python an InputError naming the value; on the command line one line and exit code 2, before any
+    simulation."""
+    from typer.testing import CliRunner
+
+    from vdlab.cli import app
+
     with pytest.raises(InputError) as err:
         run("split_mu_acceleration", car, compare_controls="tcs_on")
     problem = err.value.problems[0]
     assert problem.path == "compare_controls" and "'none', 'abs', 'esc'" in problem.message
+    res = CliRunner().invoke(app, ["run", "split_mu_braking", "--compare-controls", "tcs_on", "--plots", "none"])
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    assert [line for line in res.output.splitlines() if "compare_controls" in line] == \
+        ["  compare_controls: got 'tcs_on', expected one of 'none', 'abs', 'esc'"]
 
 
 def test_locked_brakes_yaw_moment_is_the_split_force_difference_times_half_track(bare):
@@ -123,7 +133,7 @@ def test_abs_on_gives_less_heading_deviation_and_steering_correction_for_every_l
 def test_esc_has_no_authority_in_a_full_pedal_split_mu_stop(car):
     """The ESC can only add pressure at a wheel (up to brakes.esc_max_pressure of the full-pedal pressure);
     at full pedal every wheel is already at the ABS limit, so the heading with ESC on and off is the same
-    within 2 % (what remains comes from its throttle cut and the wheel it builds on below the limit)."""
+    within 2 % (the small rest: a wheel the ABS holds below the pedal's pressure, on which it can build)."""
     m = run("split_mu_braking", car, compare_controls="esc").metrics
     assert m["yaw_1s"] == pytest.approx(m["yaw_1s_off"], rel=0.02)
 

@@ -170,6 +170,8 @@ def run_styles(runs) -> dict[str, dict]:
     maneuver whose control switches differ form a comparison: one colour, solid for the run with the most
     systems on and dashed for the others, and ``state`` the switch states for the legend (``ABS on, ESC
     off``; empty where the picked runs do not differ in them)."""
+    from vdlab.maneuvers.standard import controls
+
     families: list[dict] = []
     of_run: dict[str, dict] = {}
     for job, result in runs:
@@ -187,8 +189,7 @@ def run_styles(runs) -> dict[str, dict]:
     for job_id, r in of_run.items():
         family, switches = r["family"], r["switches"]
         ranked = sorted(family["states"], key=lambda st: -sum(on for _, on in st) if st else 0)
-        state = ", ".join(f"{name.upper()} {'on' if on else 'off'}" for name, on in switches) \
-            if differ and switches is not None else ""
+        state = controls.state_text(dict(switches)) if differ and switches is not None else ""
         out[job_id] = {"color": family["color"], "dash": DASHES[ranked.index(switches) % len(DASHES)],
                        "state": state}
     return out

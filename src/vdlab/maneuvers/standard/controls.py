@@ -70,9 +70,9 @@ def states(vehicle) -> dict[str, bool]:
     return {s.name: bool(getattr(section, s.path.partition(".")[2])) for s in switches()}
 
 
-def state_text(vehicle) -> str:
-    """The vehicle's control switches in words: ``ABS on, ESC off``."""
-    return ", ".join(f"{switch(n).label} {'on' if on else 'off'}" for n, on in states(vehicle).items())
+def state_text(switched: dict[str, bool]) -> str:
+    """Control switches (name -> on, as :func:`states` gives them) in words: ``ABS on, ESC off``."""
+    return ", ".join(f"{switch(n).label} {'on' if on else 'off'}" for n, on in switched.items())
 
 
 def compare_value() -> Value:
