@@ -176,7 +176,9 @@ def test_launch_with_an_open_differential(car):
     wheel's inertia) and give no yaw moment; the heading stays within 5 mrad, against 88 mrad of the
     braking test at 1 s. The speed gained in 3 s is at most 2 k_L μ_peak F_z,front/m · 3 s (static front
     loads: the launch shifts load rearwards). The car stays below the ESC's brakes.esc_min_speed, so the
-    ESC cannot act: ESC on and off are identical. An even low surface gives |ψ| < 1 mrad."""
+    ESC cannot act: ESC on and off are identical. Low μ on the left mirrors the deviations (1 %: the
+    engine's spin is the car's only asymmetry) and keeps the correction and the speed gained; an even low
+    surface gives |ψ| < 1 mrad."""
     m = run("split_mu_acceleration", car, compare_controls="esc").metrics
     assert abs(m["heading_deviation"]) < 5e-3 and abs(m["lateral_deviation"]) < 0.05
     fz = car.derived.static_wheel_loads[0]
@@ -186,6 +188,10 @@ def test_launch_with_an_open_differential(car):
     assert m["speed_gained"] < car.data.brakes.esc_min_speed
     for key in ("heading_deviation", "lateral_deviation", "steering_correction", "speed_gained"):
         assert m[key] == m[f"{key}_off"], key
+    left = run("split_mu_acceleration", car, low_side="left").metrics
+    for key, sign in (("heading_deviation", -1), ("lateral_deviation", -1), ("steering_correction", 1),
+                      ("speed_gained", 1)):
+        assert left[key] == pytest.approx(sign * m[key], rel=0.01), key
     even = run("split_mu_acceleration", car, friction_high="0.3").metrics
     assert abs(even["heading_deviation"]) < 1e-3
 
