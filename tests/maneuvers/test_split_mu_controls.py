@@ -12,6 +12,7 @@ import vdlab
 from vdlab import tires
 from vdlab.analysis.lateral import bicycle_model, state_space
 from vdlab.analysis.tire_theory import vehicle_tire
+from vdlab.docs_gen import record_validation
 from vdlab.errors import InputError
 from vdlab.maneuvers import get
 from vdlab.maneuvers.standard import controls, run
@@ -87,7 +88,11 @@ def test_locked_brakes_yaw_moment_is_the_split_force_difference_times_half_track
     mu_s = -float(tires.evaluate(vehicle_tire(bare, "fl"), fz, -1.0, 0.0, vx=float(np.mean(d["speed"][window]))).fx) / fz
     g = bare.data.general
     expected = (1.0 - 0.3) * mu_s * g.mass * G / 2 * 0.5 * (g.track_front + g.track_rear) / 2
-    assert float(np.mean(_brake_yaw_moment(bare, d)[window])) == pytest.approx(expected, rel=0.10)
+    measured = float(np.mean(_brake_yaw_moment(bare, d)[window]))
+    record_validation("split-μ braking from 50 km/h, k_H = 1, k_L = 0.3, ABS off", "yaw moment of the locked "
+                      "brakes ΔF·t/2", expected, measured, 0.10, "lateral load transfer as the car yaws",
+                      unit="N*m", relative=True)
+    assert measured == pytest.approx(expected, rel=0.10)
 
 
 @pytest.mark.parametrize("abs_on", [True, False])
