@@ -30,11 +30,10 @@ from vdlab.analysis import metrics as mt
 from vdlab.errors import InputError
 from vdlab.maneuvers.signals import Constant, Ramp, Step
 from vdlab.maneuvers.standard import controls
+from vdlab.maneuvers.standard.braking import APPLY, BRAKE_AT
 from vdlab.maneuvers.standard.common import G, M, V, declare, finish, frame, require_closed_loop, simulate_run
 
 SPLIT_LEAD = 20.0  # m of road behind the start: the whole car stands on the map
-APPLY = V("apply_time", "s", "0.15 s", "time for the pedal to reach its level (≈ 0.1-0.2 s)", "R")
-BRAKE_AT = V("brake_time", "s", "1 s", "time t0 the brake is applied", "R")
 SURFACE = [V("friction_high", "1", "1.0", "friction scale k_H of the high-μ side (≥ 0.5)", "R"),
            V("friction_low", "1", "0.3", "friction scale k_L of the low-μ side (k_H/k_L ≥ 2)", "R"),
            V("low_side", "text", "right", "side of the low-μ surface", "R", ("left", "right"))]
