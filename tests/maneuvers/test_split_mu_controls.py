@@ -58,8 +58,8 @@ def test_switches_are_the_brakes_enabled_flags_of_the_schema(monkeypatch):
 
 
 def test_an_unknown_control_names_the_value_and_the_choices(car):
-    """In Python an InputError naming the value; on the command line one line and exit code 2, before any
-    simulation."""
+    """In Python an InputError naming the value (and a launch value outside its domain, before any run); on
+    the command line one line and exit code 2, before any simulation."""
     from typer.testing import CliRunner
 
     from vdlab.cli import app
@@ -68,6 +68,12 @@ def test_an_unknown_control_names_the_value_and_the_choices(car):
         run("split_mu_acceleration", car, compare_controls="tcs_on")
     problem = err.value.problems[0]
     assert problem.path == "compare_controls" and "'none', 'abs', 'esc'" in problem.message
+    for bad, message in ((dict(after="-1 s"), "got -1 s, expected greater than 0 s"),
+                         (dict(pedal="1.5"), "got 1.5, expected greater than 0 and at most 1"),
+                         (dict(speed="-5 km/h"), "expected 0 m/s or more")):
+        with pytest.raises(InputError) as err:
+            run("split_mu_acceleration", car, **bad)
+        assert err.value.problems[0].path == next(iter(bad)) and message in err.value.problems[0].message
     res = CliRunner().invoke(app, ["run", "split_mu_braking", "--compare-controls", "tcs_on", "--plots", "none"])
     assert res.exit_code == 2 and "Traceback" not in res.output
     assert [line for line in res.output.splitlines() if "compare_controls" in line] == \

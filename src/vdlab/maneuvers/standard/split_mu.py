@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from vdlab.analysis import metrics as mt
-from vdlab.errors import InputError
+from vdlab.errors import InputError, Problem
 from vdlab.maneuvers.signals import Constant, Ramp, Step
 from vdlab.maneuvers.standard import controls
 from vdlab.maneuvers.standard.braking import APPLY, BRAKE_AT
@@ -137,9 +137,27 @@ def _launch_run(vehicle, values, ex, fixed: bool):
                         brake=Constant(0.0), name="split_mu_acceleration")
 
 
+def _check_launch(values):
+    """The launch's values inside their domain: an InputError naming every one outside it."""
+    rules = (("speed", " m/s", 0.0, False, None), ("throttle_time", " s", 0.0, False, None),
+             ("after", " s", 0.0, True, None), ("apply_time", " s", 0.0, True, None),
+             ("friction_high", "", 0.0, True, None), ("friction_low", "", 0.0, True, None),
+             ("pedal", "", 0.0, True, 1.0))
+    problems = []
+    for name, unit, low, strict, high in rules:
+        x = values[name]
+        if (x <= low if strict else x < low) or (high is not None and x > high):
+            want = (f"greater than {low:g}{unit}" if strict else f"{low:g}{unit} or more") + \
+                (f" and at most {high:g}{unit}" if high is not None else "")
+            problems.append(Problem(name, f"got {x:g}{unit}, expected {want}", x))
+    if problems:
+        raise InputError(problems, source="split_mu_acceleration")
+
+
 def run_split_mu_launch(vehicle, values, ex):
     """Split-μ launch: heading and lateral deviation with the steering wheel held, the steering correction
     and the speed gained with the driver keeping the lane (two runs)."""
+    _check_launch(values)
     t0, after = values["throttle_time"], values["after"]
     held = _launch_run(vehicle, values, ex, fixed=True)
     driven = _launch_run(vehicle, values, ex, fixed=False)
