@@ -142,9 +142,11 @@ def test_abs_on_gives_less_heading_deviation_and_steering_correction_for_every_l
 
 
 def test_esc_has_no_authority_in_a_full_pedal_split_mu_stop(car):
-    """The ESC can only add pressure at a wheel (up to brakes.esc_max_pressure of the full-pedal pressure);
-    at full pedal every wheel is already at the ABS limit, so the heading with ESC on and off is the same
-    within 2 % (the small rest: a wheel the ABS holds below the pedal's pressure, on which it can build)."""
+    """The ESC can only add pressure at a wheel (vdlab.model.esc: max of the driver's and its own). Against
+    the yaw towards the high-μ side its moment brakes a low-μ (right) wheel harder, and at full pedal those
+    already brake at their ABS limit; it cannot take pressure off the high-μ side. So the heading with ESC
+    on and off is the same within 2 % (the small rest: cycles where the ABS holds a low-μ wheel below the
+    pressure the ESC asks for)."""
     m = run("split_mu_braking", car, compare_controls="esc").metrics
     assert m["yaw_1s"] == pytest.approx(m["yaw_1s_off"], rel=0.02)
 
