@@ -50,7 +50,12 @@ def test_switches_are_the_brakes_enabled_flags_of_the_schema(monkeypatch):
 
     assert [(s.name, s.path) for s in controls.switches()] == [("abs", "brakes.abs_enabled"),
                                                                ("esc", "brakes.esc_enabled")]
-    assert get("split_mu_acceleration").entry.value("compare_controls").choices == ("none", "abs", "esc")
+    # the tests that offer it, each with its metrics again for the "off" run
+    for name, metric in (("split_mu_acceleration", "heading_deviation"), ("split_mu_braking", "yaw_1s"),
+                         ("sine_with_dwell", "passed")):
+        entry = get(name).entry
+        assert entry.value("compare_controls").choices == ("none", "abs", "esc")
+        assert metric + controls.OFF_SUFFIX in [m.name for m in entry.metrics]
     real = list(schema.iter_parameters())
     tcs = dataclasses.replace(next(p for p in real if p.path == "brakes.esc_enabled"), path="brakes.tcs_enabled")
     monkeypatch.setattr(schema, "iter_parameters", lambda: iter(real + [tcs]))

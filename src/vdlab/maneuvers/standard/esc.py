@@ -20,6 +20,7 @@ from vdlab.analysis import metrics as mt
 from vdlab.errors import InputError
 from vdlab.maneuvers import OpenLoop
 from vdlab.maneuvers.signals import Constant, Ramp, Table
+from vdlab.maneuvers.standard import controls
 from vdlab.maneuvers.standard.common import DEG, G, M, V, ay_gain, declare, finish, frame, simulate_run, \
     straight_throttle
 
@@ -104,6 +105,15 @@ def run_swd(vehicle, values, ex):
     return finish(runs[worst], out, runs=runs, trials=rows)
 
 
+SWD_METRICS = [M("A", "rad", "SIS steering-wheel angle at 0.3 g"),
+               M("max_ratio_1_00", "1", "largest ψ̇(COS + 1 s)/ψ̇_peak of the series (≤ 0.35)"),
+               M("max_ratio_1_75", "1", "largest ψ̇(COS + 1.75 s)/ψ̇_peak of the series (≤ 0.20)"),
+               M("min_lateral_displacement", "m", "smallest lateral displacement at BOS + 1.07 s of the runs with "
+                 "δ_0 ≥ 5A"),
+               M("lateral_limit", "m", "responsiveness limit (1.83 m up to 3500 kg, else 1.52 m)"),
+               M("passed", "bool", "1 when every run meets the stability and responsiveness criteria"),
+               M("runs", "1", "number of runs"), M("decisive_amplitude", "rad", "signed δ_0 of the decisive run")]
+
 declare("sine_with_dwell", "FMVSS 126 / UN R140 (GTR 8) sine with dwell",
         "ESC sine with dwell: SIS for A, then 1.5A, 2A, ... to 6.5A (≥ 270°) both ways; yaw-rate ratios at "
         "COS + 1 s and + 1.75 s, lateral displacement, pass/fail",
@@ -113,16 +123,9 @@ declare("sine_with_dwell", "FMVSS 126 / UN R140 (GTR 8) sine with dwell",
                                                                    "peak", "V"),
          V("direction", "text", "both", "series run: counter-clockwise first half-cycle (left), clockwise "
            "(right) or both", "V", ("both", "left", "right")),
-         V("max_runs", "int", 0, "run only the first N amplitudes of each series (0 = all)", "R")],
-        [M("A", "rad", "SIS steering-wheel angle at 0.3 g"),
-         M("max_ratio_1_00", "1", "largest ψ̇(COS + 1 s)/ψ̇_peak of the series (≤ 0.35)"),
-         M("max_ratio_1_75", "1", "largest ψ̇(COS + 1.75 s)/ψ̇_peak of the series (≤ 0.20)"),
-         M("min_lateral_displacement", "m", "smallest lateral displacement at BOS + 1.07 s of the runs with "
-           "δ_0 ≥ 5A"),
-         M("lateral_limit", "m", "responsiveness limit (1.83 m up to 3500 kg, else 1.52 m)"),
-         M("passed", "bool", "1 when every run meets the stability and responsiveness criteria"),
-         M("runs", "1", "number of runs"), M("decisive_amplitude", "rad", "signed δ_0 of the decisive run")],
-        run_swd)
+         V("max_runs", "int", 0, "run only the first N amplitudes of each series (0 = all)", "R"),
+         controls.compare_value()],
+        SWD_METRICS + controls.off_metrics(SWD_METRICS), controls.compared(run_swd, SWD_METRICS))
 
 
 # -- fishhook --------------------------------------------------------------------
