@@ -44,6 +44,7 @@ import subprocess
 import sys
 import tempfile
 import textwrap
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from mkdocs.exceptions import PluginError
@@ -250,8 +251,12 @@ def on_files(files, config, **kwargs):
     mj = _mathjax_source()
     files.append(File.generated(config, MATHJAX_URI, abs_src_path=str(mj)))
     _build.clear()  # a new build (mkdocs serve rebuilds): the sources may have changed
-    for script in _example_scripts():
-        run = _run_example(script, _digest())
+    scripts = _example_scripts()
+    digest = _digest()
+    # each example runs in its own process: run them side by side, one per core (they wait on nothing shared)
+    with ThreadPoolExecutor(max_workers=max(1, min(len(scripts), os.cpu_count() or 1))) as pool:
+        runs = list(pool.map(lambda s: _run_example(s, digest), scripts))
+    for script, run in zip(scripts, runs):
         _example_runs[script.stem] = run
         files.append(File.generated(config, f"examples/{script.stem}.md", content=_example_page(script, run)))
         files.append(File.generated(config, f"examples/{script.stem}.ipynb",
