@@ -11,7 +11,7 @@ characteristic values: only the integration step the output rate and the
 integration method apply to it.
 
 The switches show the tab's vehicle's own settings and edit them (``brakes.abs_enabled``,
-``brakes.esc_enabled``: the vehicle data screen shows the same values). The vehicle and maneuver of a run are
+``brakes.esc_enabled``, ``brakes.tcs_enabled``: the vehicle data screen shows the same values). The vehicle and maneuver of a run are
 the tab's own, from its server session;
 a run larger than the app takes (:func:`vdlab.app.limits.check_run_size`) is
 refused at its fields, and the queue refuses a tab that already has as many
@@ -69,7 +69,7 @@ def execution_from_form(values: dict[str, str]) -> tuple[dict, list[Problem]]:
 STANDARD_KEYS = ("dt", "output_rate", "method")  # the execution data a standard maneuver takes
 
 # (vehicle parameter, label): one switch per control system; its help is the parameter's own description
-SYSTEMS = (("brakes.abs_enabled", "ABS"), ("brakes.esc_enabled", "ESC"))
+SYSTEMS = (("brakes.abs_enabled", "ABS"), ("brakes.esc_enabled", "ESC"), ("brakes.tcs_enabled", "TCS"))
 
 
 def systems_on(vehicle) -> list[str]:

@@ -89,6 +89,15 @@ from vdlab.sim.channels import (
 from vdlab.sim.channels import CH_ESC_PRESSURE, CH_ESC_TORQUE_REDUCTION
 from vdlab.sim.channels import CH_BRAKE_PRESSURE, CH_DAMPER_FORCE, CH_ROLLING_RADIUS, CH_ROLLING_RESISTANCE_FORCE, \
     CH_SPRING_FORCE, CH_STOP_FORCE
+from vdlab.sim.channels import CH_CENTRE_DIFFERENTIAL_TRANSFER_TORQUE, CH_FRONT_AXLE_DRIVE_TORQUE, \
+    CH_FRONT_AXLE_SPEED, CH_FRONT_DIFFERENTIAL_TORQUE_DIFFERENCE, CH_GEARBOX_OUTPUT_TORQUE, \
+    CH_REAR_AXLE_DRIVE_TORQUE, CH_REAR_AXLE_SPEED, CH_REAR_DIFFERENTIAL_TORQUE_DIFFERENCE, CH_TCS_PRESSURE, \
+    CH_TCS_TORQUE_REDUCTION
+from vdlab.model.pack import P_DIFFERENTIALS, P_TCS_ENABLED, P_TCS_ACTUATOR_TIME
+from vdlab.model.powertrain import DL_CENTRE_LOCK, DL_FRONT_LOCK, DL_FRONT_TORQUE, DL_OUTPUT_TORQUE, \
+    DL_REAR_LOCK, DL_REAR_TORQUE
+from vdlab.model.differentials import DIFF_N
+from vdlab.model.traction import TCS_COMMAND, TCS_N, TCS_REDUCTION, TCS_START, TCS_T0
 from vdlab.sim.inputs import IN_BRAKE, IN_CLUTCH, IN_GEAR, IN_ROAD_FRICTION, IN_STEERING_WHEEL, IN_THROTTLE, \
     IN_WIND_DIRECTION, IN_WIND_SPEED
 
@@ -136,7 +145,8 @@ W_THROTTLE = W_ESC + ESC_N  # throttle the engine sees: the driver's less the ES
 W_LANES = W_THROTTLE + 1  # the four tires' lane block (tires.common.LANE_SIZE): coefficients, inputs, outputs
 W_AERO = W_LANES + LANE_SIZE  # side-force, yaw, roll and extra-drag coefficients times areas (aero, 4)
 W_ROAD_WIND = W_AERO + 4  # the road map's crosswind at the car, earth X, Y (2)
-N_WORK = W_ROAD_WIND + 2
+W_TCS = W_ROAD_WIND + 2  # the traction control's state block (model.traction, TCS_N), set by the loop at its cycles
+N_WORK = W_TCS + TCS_N
 
 
 @jit
@@ -464,6 +474,8 @@ def stage_actuators(x, P, tables, abs_mode, work, xdot):
     work[W_THROTTLE] = work[CH_THROTTLE]
     if P[P_ESC_ENABLED] > 0.5:
         stage_esc(P, work, absf, bcap)
+    if P[P_TCS_ENABLED] > 0.5:
+        stage_tcs(P, work, absf, bcap)
     abs_pressure_rates(abs_mode, absf, ABS_RELEASE_RATE, ABS_BUILD_RATE, work[W_ABSR:W_ABSR + 4])
     for i in range(4):
         xdot[X_ABS + i] = work[W_ABSR + i]
@@ -498,6 +510,14 @@ def stage_actuators(x, P, tables, abs_mode, work, xdot):
     work[CH_ENGINE_TORQUE] = dl[DL_ENGINE_TORQUE]
     work[CH_CLUTCH_TORQUE] = dl[DL_CLUTCH_TORQUE]
     xdot[X_ENGINE_SPEED] = dl[DL_ENGINE_ACCEL]
+    work[CH_GEARBOX_OUTPUT_TORQUE] = dl[DL_OUTPUT_TORQUE]
+    work[CH_FRONT_AXLE_DRIVE_TORQUE] = dl[DL_FRONT_TORQUE]
+    work[CH_REAR_AXLE_DRIVE_TORQUE] = dl[DL_REAR_TORQUE]
+    work[CH_FRONT_AXLE_SPEED] = 0.5 * (x[X_OMEGA] + x[X_OMEGA + 1])  # carrier speeds of the axle differentials
+    work[CH_REAR_AXLE_SPEED] = 0.5 * (x[X_OMEGA + 2] + x[X_OMEGA + 3])
+    work[CH_FRONT_DIFFERENTIAL_TORQUE_DIFFERENCE] = dl[DL_FRONT_LOCK]
+    work[CH_REAR_DIFFERENTIAL_TORQUE_DIFFERENCE] = dl[DL_REAR_LOCK]
+    work[CH_CENTRE_DIFFERENTIAL_TRANSFER_TORQUE] = dl[DL_CENTRE_LOCK]
     for i in range(4):
         t_d = dl[DL_WHEEL_TORQUE_FL + i]
         work[CH_DRIVE_TORQUE + i] = t_d
@@ -533,6 +553,32 @@ def stage_esc(P, work, absf, bcap):
 
 
 @jit
+def stage_tcs(P, work, absf, bcap):
+    """The traction control's requests at this instant (:mod:`vdlab.model.traction`), through the actuator lag
+    from its last cycle: each wheel's pressure into the brake capacities ``bcap`` (the larger of the driver's,
+    the ESC's and its own, ABS factors ``absf`` on top), the reduction into the engine's throttle (the larger
+    of the ESC's and its own)."""
+    tcs = work[W_TCS:W_TCS + TCS_N]
+    quiet = True
+    for k in range(5):
+        quiet = quiet and tcs[TCS_START + k] == 0.0 and tcs[TCS_COMMAND + k] == 0.0
+    if quiet:  # nothing requested and nothing left to release (the usual case): the rhs pays nothing more
+        for i in range(4):
+            work[CH_TCS_PRESSURE + i] = 0.0
+        work[CH_TCS_TORQUE_REDUCTION] = 0.0
+        return
+    decay = esc_lagged(1.0, 0.0, work[CH_TIME] - tcs[TCS_T0], P[P_TCS_ACTUATOR_TIME])
+    for i in range(4):
+        p = tcs[TCS_COMMAND + i] + (tcs[TCS_START + i] - tcs[TCS_COMMAND + i]) * decay
+        work[CH_TCS_PRESSURE + i] = p
+        bcap[i] = with_pressure_request(bcap[i], absf[i], p, P[P_BRAKE_CAPACITY + i])
+    k = TCS_REDUCTION
+    reduction = tcs[TCS_COMMAND + k] + (tcs[TCS_START + k] - tcs[TCS_COMMAND + k]) * decay
+    work[CH_TCS_TORQUE_REDUCTION] = reduction
+    work[W_THROTTLE] = work[CH_THROTTLE] * (1.0 - max(reduction, work[CH_ESC_TORQUE_REDUCTION]))
+
+
+@jit
 def hold_against_drive(x, P, work, bcap, dl):
     """Static brake torque of each wheel inside its speed band with the drive torque of ``dl`` included
     (:func:`vdlab.model.wheels.friction_torque`); updates the brake torque channels and ``work[W_WTQ:+4]``.
@@ -562,7 +608,8 @@ def stage_driveline(x, P, tables, work, dl):
               P[P_ENGINE_DRAG:P_ENGINE_DRAG + 2], P[P_ENGINE_CURVE_SPEED_MIN], P[P_ENGINE_CURVE_SPEED_MAX],
               P[P_IDLE_SPEED], P[P_ENGINE_MAX_SPEED], P[P_ENGINE_INERTIA], P[P_GEARBOX_INERTIA],
               tables[off:off + n], tables[off + n:off + 2 * n], P[P_REVERSE_RATIO], P[P_FINAL_DRIVE],
-              P[P_FRONT_SHARE], P[P_CLUTCH_CAPACITY], CLUTCH_LOCK_TIME, dl)
+              P[P_FRONT_SHARE], P[P_CLUTCH_CAPACITY], CLUTCH_LOCK_TIME,
+              P[P_DIFFERENTIALS:P_DIFFERENTIALS + DIFF_N], dl)
 
 
 @jit

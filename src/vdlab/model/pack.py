@@ -156,6 +156,17 @@ _LAYOUT = (
     ("esc_full_reduction_error", 1, "rad/s", "yaw-rate error excess of a full engine torque cut"),
     ("rollover_angle", 1, "rad", "|roll| beyond which the run stops (rollover)"),
     ("lift_off_time", 1, "s", "two wheels off the ground longer than this stops the run"),
+    ("differentials", 11, "-", "front, rear, centre differential: kind, bias ratio, preload; coupling k, C_max"),
+    ("tcs_enabled", 1, "-", "1 = traction control on"),
+    ("tcs_cycle_time", 1, "s", "TCS control-loop period"),
+    ("tcs_slip_target", 1, "1", "TCS target drive slip λ*"),
+    ("tcs_slip_band", 1, "1", "TCS band Δλ above the target where it starts"),
+    ("tcs_min_speed", 1, "m/s", "speed the drive slip is referred to below it"),
+    ("tcs_engine_gain", 1, "1/s", "TCS integral gain of the torque reduction"),
+    ("tcs_engine_proportional_gain", 1, "1", "TCS proportional gain of the torque reduction"),
+    ("tcs_brake_gain", 1, "1/s", "TCS integral gain of the brake pressure"),
+    ("tcs_max_pressure", 1, "1", "largest TCS pressure at a wheel, fraction of full-pedal pressure"),
+    ("tcs_actuator_time", 1, "s", "time constant of the TCS requests' first-order lag"),
 )
 
 
@@ -313,6 +324,7 @@ def _pack_side_aero(res, L, a_s, h_s, put, tables) -> None:
 def pack_vehicle(vehicle) -> VehicleModel:
     """Pack a validated :class:`vdlab.Vehicle` into a :class:`VehicleModel`."""
     from vdlab.model.contact import flat_road
+    from vdlab.model.differentials import DIFF_N, pack_differentials
     from vdlab.model.powertrain import DRIVE_CODES, driveline_wheel_inertia, front_torque_share
     from vdlab.model.tires.kernel import tire_point
     from vdlab.tires import from_params
@@ -501,5 +513,9 @@ def pack_vehicle(vehicle) -> VehicleModel:
     put("esc_full_reduction_error", br.esc_full_reduction_error)
     put("rollover_angle", np.radians(60.0))
     put("lift_off_time", 0.5)
+    P[P_DIFFERENTIALS:P_DIFFERENTIALS + DIFF_N] = pack_differentials(tr)  # noqa: F821 (generated)
+    for name in ("enabled", "cycle_time", "slip_target", "slip_band", "min_speed", "engine_gain",
+                 "engine_proportional_gain", "brake_gain", "max_pressure", "actuator_time"):
+        put("tcs_" + name, float(getattr(br, "tcs_" + name)))
     return VehicleModel(P=P, tire_model=tire_model, tire_p=tire_p, tables=np.array(tables, dtype=float),
                         road=flat_road(), vehicle=vehicle, derived=der)

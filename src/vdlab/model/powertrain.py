@@ -1,4 +1,5 @@
-"""Powertrain kernels: engine, clutch, gearbox, final drive, open differentials.
+"""Powertrain kernels: engine, clutch, gearbox, final drive; the differentials' split in
+:mod:`vdlab.model.differentials`.
 
 Engine
 ------
@@ -50,8 +51,12 @@ the torques ``s T`` and ``(1-s) T``, from its lossless power balance):
     k_{FL}=k_{FR}=s/2,\\; k_{RL}=k_{RR}=(1-s)/2,\\qquad i = i_g\\,i_0
 
 (``i < 0`` in reverse; ``s = 1`` front drive, ``0`` rear drive,
-``torque_split_front`` for all-wheel drive). The drive torque at wheel ``j``
-is ``T_j = k_j\\,i\\,\\eta\\,T_c`` with ``η`` the gear's efficiency when the
+``torque_split_front`` for all-wheel drive). The gearbox output torque at the
+wheels is ``T = i\\,\\eta\\,T_c``; with open differentials the drive torque at
+wheel ``j`` is ``T_j = k_j\\,T`` (limited-slip, locked and coupling
+differentials add their transfer torques:
+:func:`vdlab.model.differentials.split_drive_torque`, which takes the output
+torque alone, so that any torque source can feed it), with ``η`` the gear's efficiency when the
 clutch torque drives the gearbox (``T_c > 0``) and ``1/η`` in overrun
 (``T_c < 0``, the wheels drive the engine: the wheels supply ``|T_c| i / η``).
 
@@ -102,6 +107,8 @@ from __future__ import annotations
 import numpy as np
 
 from vdlab.jit import jit
+from vdlab.model.differentials import SP_CENTRE_LOCK, SP_FRONT_LOCK, SP_FRONT_TORQUE, SP_N, SP_REAR_LOCK, \
+    SP_REAR_TORQUE, split_drive_torque
 from vdlab.model.state import FL, FR, RL, RR
 from vdlab.params.derived import CURVE_MAX_POINTS
 
@@ -109,7 +116,9 @@ __all__ = [
     "DRIVE_FRONT", "DRIVE_REAR", "DRIVE_ALL", "DRIVE_CODES", "GOVERNOR_DROOP", "LIMITER_BAND",
     "CLUTCH_LOCK_TIME", "DL_ENGINE_TORQUE", "DL_CLUTCH_TORQUE", "DL_ENGINE_ACCEL", "DL_WHEEL_TORQUE_FL",
     "DL_WHEEL_TORQUE_FR", "DL_WHEEL_TORQUE_RL", "DL_WHEEL_TORQUE_RR", "DL_GEARBOX_INPUT_SPEED",
-    "DL_TOTAL_RATIO", "DL_CLUTCH_SLIP", "DL_EFFICIENCY", "DL_NOUT", "ENGINE_CURVE_SIZE", "pack_full_load_curve",
+    "DL_TOTAL_RATIO", "DL_CLUTCH_SLIP", "DL_EFFICIENCY", "DL_OUTPUT_TORQUE", "DL_FRONT_LOCK", "DL_REAR_LOCK",
+    "DL_CENTRE_LOCK", "DL_FRONT_TORQUE", "DL_REAR_TORQUE", "DL_SPLIT", "DL_NOUT", "ENGINE_CURVE_SIZE",
+    "pack_full_load_curve",
     "full_load_torque", "engine_torque", "front_torque_share",
     "gear_ratio_and_efficiency", "driveline", "driveline_wheel_inertia", "rotating_mass_factor",
 ]
@@ -136,7 +145,14 @@ DL_GEARBOX_INPUT_SPEED = 7  # ω_in = i Σ k_j ω_j [rad/s]
 DL_TOTAL_RATIO = 8  # i = i_g i_0, negative in reverse, 0 in neutral [-]
 DL_CLUTCH_SLIP = 9  # ω_e - ω_in [rad/s]
 DL_EFFICIENCY = 10  # efficiency factor applied: η driving, 1/η overrun, 1 neutral [-]
-DL_NOUT = 11
+DL_OUTPUT_TORQUE = 11  # gearbox output torque at the wheels T = i η T_c [N m], into the differentials
+DL_SPLIT = 12  # the differentials' split (differentials.split_drive_torque, SP_N slots) starts here
+DL_FRONT_LOCK = DL_SPLIT + SP_FRONT_LOCK  # T_fl - T_fr [N m]
+DL_REAR_LOCK = DL_SPLIT + SP_REAR_LOCK  # T_rl - T_rr [N m]
+DL_CENTRE_LOCK = DL_SPLIT + SP_CENTRE_LOCK  # torque the centre differential moves to the front beyond s T [N m]
+DL_FRONT_TORQUE = DL_SPLIT + SP_FRONT_TORQUE  # front axle drive torque [N m]
+DL_REAR_TORQUE = DL_SPLIT + SP_REAR_TORQUE  # rear axle drive torque [N m]
+DL_NOUT = DL_SPLIT + SP_N
 
 # wheel order FL, FR, RL, RR
 
@@ -273,8 +289,8 @@ def gear_ratio_and_efficiency(gear, gear_ratios, efficiencies, reverse_ratio, fi
 def driveline(engine_speed, wheel_speeds, wheel_torques_other, wheel_inertias, throttle, clutch_pedal,
               gear, full_curve, drag_line, curve_speed_min, curve_speed_max, idle_speed, max_speed,
               engine_inertia, gearbox_inertia, gear_ratios, efficiencies, reverse_ratio, final_drive_ratio,
-              front_share, clutch_capacity, lock_time, out):
-    """Engine, clutch, gearbox and open differentials; fills ``out`` (DL_* layout).
+              front_share, clutch_capacity, lock_time, differentials, out):
+    """Engine, clutch, gearbox and differentials; fills ``out`` (DL_* layout).
 
     Parameters
     ----------
@@ -305,7 +321,9 @@ def driveline(engine_speed, wheel_speeds, wheel_torques_other, wheel_inertias, t
     clutch_capacity : float
         Torque capacity of the engaged clutch [N m].
     lock_time : float
-        Lock-up time constant τ [s] (``CLUTCH_LOCK_TIME``).
+        Lock-up time constant τ [s] (``CLUTCH_LOCK_TIME``), also the differentials'.
+    differentials : 1-D float64 array (DIFF_N,)
+        The packed differentials (:mod:`vdlab.model.differentials`); all open: the split ``k_j T``.
     out : 1-D float64 array (DL_NOUT,)
         Written: see the DL_* constants.
     """
@@ -335,15 +353,17 @@ def driveline(engine_speed, wheel_speeds, wheel_torques_other, wheel_inertias, t
         i_red = 1.0 / (1.0 / i_eng + i_tot * i_tot * eta_eff * a_sum)
         # lock-up constraint dΔω/dt = -Δω/τ, limited by the clutch capacity
         t_c = _clip(i_red * num, -cap, cap)
-    # drive torque at the wheels: T_c i η (driving) or T_c i / η (overrun), per open-differential share
+    # drive torque at the wheels: T_c i η (driving) or T_c i / η (overrun), split by the differentials
     t_axle = t_c * i_tot * eta_eff
     out[DL_ENGINE_TORQUE] = t_e
     out[DL_CLUTCH_TORQUE] = t_c
     out[DL_ENGINE_ACCEL] = (t_e - t_c) / i_eng  # engine spin: I_E dω_e/dt = T_e - T_c
-    out[DL_WHEEL_TORQUE_FL] = k_f * t_axle
-    out[DL_WHEEL_TORQUE_FR] = k_f * t_axle
-    out[DL_WHEEL_TORQUE_RL] = k_r * t_axle
-    out[DL_WHEEL_TORQUE_RR] = k_r * t_axle
+    out[DL_OUTPUT_TORQUE] = t_axle
+    split = out[DL_SPLIT:DL_SPLIT + SP_N]
+    split_drive_torque(t_axle, front_share, wheel_speeds, wheel_torques_other, wheel_inertias, differentials,
+                       lock_time, split)
+    for j in range(4):
+        out[DL_WHEEL_TORQUE_FL + j] = split[j]
     out[DL_GEARBOX_INPUT_SPEED] = w_in
     out[DL_TOTAL_RATIO] = i_tot
     out[DL_CLUTCH_SLIP] = slip

@@ -433,6 +433,37 @@ class Transmission(Section):
                                  "the wheels", default=0.05, typical=(0.0, 0.3), ge=0)
     clutch_capacity: quantity("N*m", "Largest torque the engaged clutch transmits before it slips",
                               typical=(150, 800), gt=0)
+    # differentials (vdlab.model.differentials); the defaults are open differentials and the fixed split
+    front_differential: choice("Front axle differential: 'open' (equal torques), 'limited_slip' (torque bias "
+                               "ratio and preload) or 'locked' (both wheels at one speed)",
+                               ("open", "limited_slip", "locked"), default="open")
+    front_differential_bias_ratio: quantity("1", "Torque bias ratio TBR of a limited-slip front differential: "
+                                            "the slower wheel carries at most TBR times the faster one's torque",
+                                            default=2.0, typical=(1.5, 4.0), ge=1, limits=(1.0, 20.0),
+                                            symbol="TBR")
+    front_differential_preload: quantity("N*m", "Preload torque of a limited-slip front differential: the "
+                                         "torque difference it carries whatever the input torque", default=0.0,
+                                         typical=(0.0, 150.0), ge=0, limits=(0.0, 2000.0))
+    rear_differential: choice("Rear axle differential: 'open', 'limited_slip' or 'locked'",
+                              ("open", "limited_slip", "locked"), default="open")
+    rear_differential_bias_ratio: quantity("1", "Torque bias ratio TBR of a limited-slip rear differential",
+                                           default=2.0, typical=(1.5, 4.0), ge=1, limits=(1.0, 20.0), symbol="TBR")
+    rear_differential_preload: quantity("N*m", "Preload torque of a limited-slip rear differential", default=0.0,
+                                        typical=(0.0, 150.0), ge=0, limits=(0.0, 2000.0))
+    centre_differential: choice("Centre differential of an all-wheel drive: 'open' (torque_split_front), "
+                                "'limited_slip', 'locked' (both axles at one speed) or 'coupling' (a hang-on "
+                                "clutch moving torque to the slower axle with the axles' speed difference)",
+                                ("open", "limited_slip", "locked", "coupling"), default="open")
+    centre_differential_bias_ratio: quantity("1", "Torque bias ratio of a limited-slip centre differential",
+                                             default=2.0, typical=(1.5, 4.0), ge=1, limits=(1.0, 20.0),
+                                             symbol="TBR")
+    centre_differential_preload: quantity("N*m", "Preload torque of a limited-slip centre differential",
+                                          default=0.0, typical=(0.0, 300.0), ge=0, limits=(0.0, 5000.0))
+    coupling_stiffness: quantity("N*m*s/rad", "Torque of a centre coupling per rad/s of the axles' speed "
+                                 "difference (at the wheels)", default=200.0, typical=(50.0, 1000.0), gt=0,
+                                 limits=(0.0, 1e5))
+    coupling_capacity: quantity("N*m", "Largest torque the centre coupling moves between the axles (at the "
+                                "wheels)", default=1500.0, typical=(500.0, 4000.0), gt=0, limits=(0.0, 1e5))
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -445,13 +476,21 @@ class Transmission(Section):
             problems.append("gear_ratios must be positive")
         elif np.any(np.diff(self.gear_ratios) >= 0):
             problems.append(f"gear_ratios must decrease from first gear up, got {list(self.gear_ratios)}")
+        for axle, driven in (("front", self.drive != "rear"), ("rear", self.drive != "front")):
+            kind = getattr(self, f"{axle}_differential")
+            if not driven and kind != "open":
+                problems.append(f"{axle}_differential = {kind!r} on a {self.drive}-wheel drive: expected 'open' "
+                                f"(the {axle} axle is not driven)")
+        if self.drive != "all" and self.centre_differential != "open":
+            problems.append(f"centre_differential = {self.centre_differential!r} with drive = {self.drive!r}: "
+                            "expected 'open' (a centre differential needs drive = 'all')")
         if problems:
             raise ValueError("\n".join(problems))  # one problem a line
         return self
 
 
 class Brakes(Section):
-    """Brake torques, force distribution, ABS and electronic stability control (ESC)."""
+    """Brake torques, force distribution, ABS, electronic stability control (ESC) and traction control (TCS)."""
 
     max_torque_front: quantity("N*m", "Braking torque of the front axle (both wheels) at full pedal",
                                typical=(2000, 8000), gt=0)
@@ -542,6 +581,34 @@ class Brakes(Section):
     esc_full_reduction_error: quantity("rad/s", "Yaw-rate error beyond the dead band at which the engine torque "
                                        "is cut completely (the throttle is scaled down in proportion below it)",
                                        default=0.15, typical=(0.05, 0.5), gt=0, le=5.0)
+    # traction control (vdlab.model.traction); off by default, so that files without it run as before
+    tcs_enabled: flag("Traction control (drive-slip control: engine torque reduction, brake on a single spinning "
+                      "driven wheel) on", default=False)
+    tcs_cycle_time: quantity("s", "Traction-control loop period: the controller reads the wheel speeds and sets "
+                             "its requests once per cycle (production units: 10-20 ms)", default=0.01,
+                             typical=(0.005, 0.02), gt=0, le=0.05)
+    tcs_slip_target: quantity("1", "Drive slip the traction control holds the driven wheels at, about the "
+                              "tire's peak slip", default=0.10, typical=(0.05, 0.2), gt=0, lt=1, symbol="λ*")
+    tcs_slip_band: quantity("1", "Slip above the target at which the traction control starts (its band: "
+                            "target ± band); also the slip difference of an axle's wheels that starts its brake "
+                            "intervention", default=0.05, typical=(0.02, 0.1), gt=0, lt=1, symbol="Δλ")
+    tcs_min_speed: quantity("m/s", "Speed below which the drive slip is referred to this speed, (ω R - v) / "
+                            "max(|v|, this): a launch from rest is controlled on its slip speed",
+                            default=3.0, typical=(1.0, 5.0), gt=0, le=20.0)
+    tcs_engine_gain: quantity("1/s", "Integral gain of the engine torque reduction: its rate per unit slip above "
+                              "the target", default=15.0, typical=(5.0, 40.0), gt=0, le=500.0, symbol="K_i")
+    tcs_engine_proportional_gain: quantity("1", "Proportional gain of the engine torque reduction per unit slip "
+                                           "above the target", default=1.0, typical=(0.0, 4.0), ge=0, le=50.0,
+                                           symbol="K_p")
+    tcs_brake_gain: quantity("1/s", "Integral gain of the brake intervention: the rate of the spinning wheel's "
+                             "pressure (fraction of full pedal) per unit slip above the target", default=10.0,
+                             typical=(2.0, 40.0), gt=0, le=500.0, symbol="K_b")
+    tcs_max_pressure: quantity("1", "Largest brake pressure the traction control builds at one wheel, as a "
+                               "fraction of the full-pedal pressure", default=0.6, typical=(0.3, 1.0), gt=0,
+                               le=1.0)
+    tcs_actuator_time: quantity("s", "Time constant of the first-order lag of the traction control's requests "
+                                "(engine management and hydraulic unit)", default=0.04, typical=(0.02, 0.15),
+                                gt=0, le=1.0)
 
     @model_validator(mode="after")
     def _consistent(self):

@@ -108,6 +108,29 @@ _SCALARS = (
      "loop"),
     ("esc_torque_reduction", "1", "control", "ESC engine torque reduction: the throttle is scaled by 1 minus it",
      "actuators"),
+    ("gearbox_output_torque", "N*m", "powertrain", "Gearbox output torque at the wheels, i η T_c: the torque into "
+     "the (centre) differential", "actuators"),
+    ("front_axle_drive_torque", "N*m", "powertrain", "Drive torque into the front differential (the centre "
+     "differential's front output)", "actuators"),
+    ("rear_axle_drive_torque", "N*m", "powertrain", "Drive torque into the rear differential (the centre "
+     "differential's rear output)", "actuators"),
+    ("front_axle_speed", "rad/s", "powertrain", "Front differential's carrier speed, the mean of the front wheel "
+     "speeds (the centre differential's front output speed)", "actuators"),
+    ("rear_axle_speed", "rad/s", "powertrain", "Rear differential's carrier speed, the mean of the rear wheel "
+     "speeds", "actuators"),
+    ("front_differential_torque_difference", "N*m", "powertrain", "Front differential's output torque "
+     "difference T_fl - T_fr (0 open; limited slip: at most max(preload, (TBR-1)/(TBR+1) |T_in|))",
+     "actuators"),
+    ("rear_differential_torque_difference", "N*m", "powertrain", "Rear differential's output torque difference "
+     "T_rl - T_rr", "actuators"),
+    ("centre_differential_transfer_torque", "N*m", "powertrain", "Torque the centre differential or coupling "
+     "moves to the front axle beyond the split s T (negative: to the rear)", "actuators"),
+    ("tcs_active", "1", "control", "1 while the traction control requests a brake pressure or an engine torque "
+     "reduction", "loop"),
+    ("tcs_slip", "1", "control", "Drive slip the traction control measures: the largest driven axle's mean "
+     "(ω R - v) / max(|v|, v_min) (held over its cycle)", "loop"),
+    ("tcs_torque_reduction", "1", "control", "Traction control's engine torque reduction (after its lag): the "
+     "throttle is scaled by 1 minus the larger of it and the ESC's", "actuators"),
 )
 
 _PER_WHEEL = (
@@ -152,6 +175,8 @@ _PER_WHEEL = (
     ("brake_pressure", "1", "brakes", "Brake pressure at the wheel as a fraction of the full-pedal pressure: the "
      "pedal through the proportioning valve, the ABS valve and any stability-control request together (the "
      "wheel's brake torque capacity over its full-pedal torque)", "actuators"),
+    ("tcs_pressure", "1", "control", "Brake pressure the traction control builds at the wheel, as a fraction of "
+     "the full-pedal pressure (after its actuator lag)", "actuators"),
 )
 
 

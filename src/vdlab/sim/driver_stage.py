@@ -33,6 +33,7 @@ from vdlab.jit import jit
 from vdlab.model.brakes import ABS_BUILD
 from vdlab.model.contact import RC_NX, RC_NY, RC_NZ, RC_Z, road_contact
 from vdlab.model.esc import ESC_N
+from vdlab.model.traction import TCS_N
 from vdlab.model.pack import (P_AIR_DENSITY, P_DRAG_AREA, P_ENGINE_CURVE_SPEED_MAX, P_ENGINE_CURVE_SPEED_MIN,
                               P_ENGINE_DRAG, P_ENGINE_FULL, P_ENGINE_INERTIA, P_FINAL_DRIVE, P_GEAR_COUNT,
                               P_FRONT_SHARE, P_GEAR_OFFSET, P_GEARBOX_INERTIA, P_MASS, P_REVERSE_RATIO,
@@ -69,7 +70,8 @@ RD_LAST_DISCRETE = RD_SMOOTH_STEPS + 1  # the discrete signature of the step bef
 RD_YAW_DELAY_CLOCK = RD_LAST_DISCRETE + 1  # ABS: time since the front axle's first release (< 0: none yet)
 RD_BLIP = RD_YAW_DELAY_CLOCK + 1  # throttle of the gearbox's rev-matching blip during a down-shift
 RD_ESC = RD_BLIP + 1  # the stability control's state block (model.esc: ESC_N slots)
-N_RUN_DATA = RD_ESC + ESC_N
+RD_TCS = RD_ESC + ESC_N  # the traction control's state block (model.traction: TCS_N slots)
+N_RUN_DATA = RD_TCS + TCS_N
 
 # driver record drv[D_*]
 D_ACTIVE = 0  # 1: a closed-loop driver runs

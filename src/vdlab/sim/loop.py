@@ -79,6 +79,13 @@ from vdlab.sim.driver_stage import (CTRL_DRIVER_UNTIL, CTRL_HOLD_FROM, D_ACTIVE,
                                     RD_STOP_DEVIATION, RD_STOP_S, RD_TIME, RD_YAW_DELAY_CLOCK, DriverArrays,
                                     driver_stage, driver_step, new_run_data, open_loop_driver)
 from vdlab.sim.driver_stage import channel_source as _channel_source
+from vdlab.model.derivatives import W_TCS
+from vdlab.model.pack import P_FRONT_SHARE, P_TCS_ACTUATOR_TIME, P_TCS_BRAKE_GAIN, P_TCS_CYCLE_TIME, \
+    P_TCS_ENABLED, P_TCS_ENGINE_GAIN, P_TCS_ENGINE_PROPORTIONAL_GAIN, P_TCS_MAX_PRESSURE, P_TCS_MIN_SPEED, \
+    P_TCS_SLIP_BAND, P_TCS_SLIP_TARGET
+from vdlab.model.traction import TCS_ACTIVE, TCS_N, TCS_SLIP, tcs_update
+from vdlab.sim.channels import CH_GEAR, CH_TCS_ACTIVE, CH_TCS_PRESSURE, CH_TCS_SLIP
+from vdlab.sim.driver_stage import RD_TCS
 from vdlab.sim.inputs import IN_GEAR, N_INPUTS
 from vdlab.sim.integrators import AB3_HISTORY, MULTISTEP, TABLEAUS, ab3_step, rk_combine, rk_stage_point
 from vdlab.sim.simulate import DEFAULT_METHOD
@@ -240,6 +247,29 @@ def esc_cycle(t, x, P, work, esc):
 
 
 @jit
+def tcs_to_work(tcs, work):
+    """The traction control's state block ``tcs`` (the run data's) into the rhs's scratch and its cycle-held
+    channels."""
+    for k in range(TCS_N):
+        work[W_TCS + k] = tcs[k]
+    work[CH_TCS_ACTIVE] = tcs[TCS_ACTIVE]
+    work[CH_TCS_SLIP] = tcs[TCS_SLIP]
+
+
+@jit
+def tcs_cycle(t, x, P, work, tcs):
+    """One traction-control cycle (:func:`vdlab.model.traction.tcs_update`) from the step-start evaluation in
+    ``work``; the new state into the scratch. True when its activity changed."""
+    changed = tcs_update(tcs, t, x[X_OMEGA:X_OMEGA + 4], work[W_RE:W_RE + 4], work[CH_WHEEL_VX:CH_WHEEL_VX + 4],
+                         work[CH_GEAR], P[P_FRONT_SHARE], P[P_TCS_ENABLED], P[P_TCS_CYCLE_TIME],
+                         P[P_TCS_SLIP_TARGET], P[P_TCS_SLIP_BAND], P[P_TCS_MIN_SPEED], P[P_TCS_ENGINE_GAIN],
+                         P[P_TCS_ENGINE_PROPORTIONAL_GAIN], P[P_TCS_BRAKE_GAIN], P[P_TCS_MAX_PRESSURE],
+                         P[P_TCS_ACTUATOR_TIME])
+    tcs_to_work(tcs, work)
+    return changed
+
+
+@jit
 def run_loop(x, P, tire_model, tire_p, tables, road, inputs, input_dt, dt, n_steps, record_every, out, row0,
              stop_flags, run_data, drv, path, prof, control, A, w, d, c, multistep, history):
     """Integrate up to ``n_steps`` steps of ``dt`` [s] of the explicit Runge-Kutta method (A, w, d, c)
@@ -280,6 +310,11 @@ def run_loop(x, P, tire_model, tire_p, tables, road, inputs, input_dt, dt, n_ste
     esc_every = max(1, int(round(P[P_ESC_CYCLE_TIME] / dt)))
     esc = run_data[RD_ESC:RD_ESC + ESC_N]
     esc_to_work(esc, work)
+    # and the traction control, on its own
+    tcs_on = P[P_TCS_ENABLED] > 0.5
+    tcs_every = max(1, int(round(P[P_TCS_CYCLE_TIME] / dt)))
+    tcs = run_data[RD_TCS:RD_TCS + TCS_N]
+    tcs_to_work(tcs, work)
     total = int(stop_flags[SF_TOTAL_STEPS])
     rows = 0
     steps = 0
@@ -355,11 +390,16 @@ def run_loop(x, P, tire_model, tire_p, tables, road, inputs, input_dt, dt, n_ste
         changed = False
         if esc_on and step % esc_every == 0:
             changed = esc_cycle(t, x, P, work, esc)
+        if tcs_on and step % tcs_every == 0:
+            changed = tcs_cycle(t, x, P, work, tcs) or changed
         if step % abs_every == 0:
             pedal = work[CH_BRAKE_PEDAL]
             if esc_on:  # a wheel the ESC brakes is under the ABS as one the driver brakes
                 for i in range(4):
                     pedal = max(pedal, work[CH_ESC_PRESSURE + i])
+            if tcs_on:  # and so is one the traction control brakes
+                for i in range(4):
+                    pedal = max(pedal, work[CH_TCS_PRESSURE + i])
             abs_new = abs_mode_update(mode, x[X_OMEGA:X_OMEGA + 4], k1[X_OMEGA:X_OMEGA + 4], work[W_RE:W_RE + 4],
                                       work[CH_WHEEL_VX:CH_WHEEL_VX + 4], x[X_ABS:X_ABS + 4], work[CH_SPEED],
                                       work[CH_AX], pedal, P[P_ABS_ENABLED], P[P_ABS_REAR_SELECT_LOW],
