@@ -32,15 +32,18 @@ reduction ρ (the throttle is scaled by ``1 - ρ``, as the ESC's) follows the ve
     \\rho_k = \\mathrm{clip}\\big(\\rho_{k-1} + K_p (e_k - e_{k-1}) + K_i T e_k,\\ 0, 1\\big),\\qquad
     e_k = \\lambda_k - \\lambda^*
 
-(``T`` the cycle time) until it has come back to 0. The combined reduction of ESC and TCS is the larger
+(``T`` the cycle time) until it has come back to 0; it starts only while the driver's throttle is open
+(an idling car creeping in gear has no torque to reduce). The combined reduction of ESC and TCS is the larger
 of the two.
 
 Brake intervention
 ------------------
 A driven wheel whose slip exceeds ``λ* + Δλ`` and its axle partner's by more than ``Δλ`` (one wheel
 spinning: split friction) is braked with the pressure ratio (of the full-pedal pressure)
-``p_k = clip(p_{k-1} + K_b T (λ_k - λ*), 0, p_max)`` until it has come back to 0: the brake torque on
-the spinning wheel lets an open differential pass as much torque more to the gripping wheel. The wheel's
+``p_k = clip(p_{k-1} + K_b T ((λ_k - λ_{o,k}) - Δλ), 0, p_max)`` (``λ_o`` the partner's slip) until it has
+come back to 0: the brake controls the axle's slip difference, as the handbook's ASR does, so that on
+equal friction it releases, and the brake torque on the spinning wheel lets an open differential pass as
+much torque more to the gripping wheel. The wheel's
 brake capacity is ``f max(p_driver, p_ESC, p_TCS) C_max`` (``brakes.with_pressure_request``: the hydraulic
 unit builds the larger of the requests).
 
@@ -88,20 +91,24 @@ def tcs_engine_reduction(reduction, error, previous_error, band, p_gain, i_gain,
 
 @jit
 def tcs_brake_pressure(pressure, error, partner_error, band, gain, cycle_time, max_pressure):
-    """A driven wheel's brake pressure ratio after one cycle: integral law on its slip error ``error``,
-    started when it exceeds ``band`` and its axle partner's error ``partner_error`` by ``band``."""
-    if pressure <= 0.0 and not (error > band and error - partner_error > band):
+    """A driven wheel's brake pressure ratio after one cycle: integral law on the slip difference to its axle
+    partner beyond the band, ``(λ - λ_partner) - Δλ`` (errors ``error``, ``partner_error`` against the target),
+    started when the wheel's error exceeds ``band`` and the partner's by ``band``; idle once back at 0."""
+    difference = error - partner_error
+    if pressure <= 0.0 and not (error > band and difference > band):
         return 0.0
-    return min(max(pressure + gain * cycle_time * error, 0.0), max_pressure)
+    return min(max(pressure + gain * cycle_time * (difference - band), 0.0), max_pressure)
 
 
 @jit
-def tcs_update(tcs, t, omega, radius, wheel_vx, gear, front_share, enabled, cycle_time, slip_target, slip_band,
-               min_speed, engine_gain, engine_p_gain, brake_gain, max_pressure, actuator_time):
+def tcs_update(tcs, t, omega, radius, wheel_vx, gear, throttle, front_share, enabled, cycle_time, slip_target,
+               slip_band, min_speed, engine_gain, engine_p_gain, brake_gain, max_pressure, actuator_time):
     """One TCS control cycle at time ``t`` [s]: update the state block ``tcs`` (TCS_N) in place.
 
     Signals: ``omega`` (4) wheel spin speeds [rad/s], ``radius`` (4) rolling radii [m], ``wheel_vx`` (4)
-    contact-point speeds along the wheels [m/s], ``gear`` (-1 reverse), ``front_share`` s (driven axles: front
+    contact-point speeds along the wheels [m/s], ``gear`` (-1 reverse), ``throttle`` the driver's (without
+    it the engine loop does not start: there is no torque to reduce, e.g. an idling car creeping in gear),
+    ``front_share`` s (driven axles: front
     if s > 0, rear if s < 1). Parameters as in the schema (``brakes.tcs_*``); ``enabled`` 1 or 0. Returns True
     when the controller's activity changed (a new intervention or its end).
     """
@@ -133,7 +140,7 @@ def tcs_update(tcs, t, omega, radius, wheel_vx, gear, front_share, enabled, cycl
     tcs[TCS_SLIP] = controlled
     error = controlled - slip_target
     k = TCS_COMMAND + TCS_REDUCTION
-    if enabled > 0.5:
+    if enabled > 0.5 and (throttle > 0.0 or tcs[k] > 0.0):
         tcs[k] = tcs_engine_reduction(tcs[k], error, tcs[TCS_ERROR], slip_band, engine_p_gain, engine_gain,
                                       cycle_time)
     else:

@@ -596,9 +596,9 @@ class Brakes(Section):
                             "max(|v|, this): a launch from rest is controlled on its slip speed",
                             default=3.0, typical=(1.0, 5.0), gt=0, le=20.0)
     tcs_engine_gain: quantity("1/s", "Integral gain of the engine torque reduction: its rate per unit slip above "
-                              "the target", default=15.0, typical=(5.0, 40.0), gt=0, le=500.0, symbol="K_i")
+                              "the target", default=10.0, typical=(3.0, 30.0), gt=0, le=500.0, symbol="K_i")
     tcs_engine_proportional_gain: quantity("1", "Proportional gain of the engine torque reduction per unit slip "
-                                           "above the target", default=1.0, typical=(0.0, 4.0), ge=0, le=50.0,
+                                           "above the target", default=2.0, typical=(0.0, 4.0), ge=0, le=50.0,
                                            symbol="K_p")
     tcs_brake_gain: quantity("1/s", "Integral gain of the brake intervention: the rate of the spinning wheel's "
                              "pressure (fraction of full pedal) per unit slip above the target", default=10.0,

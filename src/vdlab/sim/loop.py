@@ -261,7 +261,7 @@ def tcs_cycle(t, x, P, work, tcs):
     """One traction-control cycle (:func:`vdlab.model.traction.tcs_update`) from the step-start evaluation in
     ``work``; the new state into the scratch. True when its activity changed."""
     changed = tcs_update(tcs, t, x[X_OMEGA:X_OMEGA + 4], work[W_RE:W_RE + 4], work[CH_WHEEL_VX:CH_WHEEL_VX + 4],
-                         work[CH_GEAR], P[P_FRONT_SHARE], P[P_TCS_ENABLED], P[P_TCS_CYCLE_TIME],
+                         work[CH_GEAR], work[CH_THROTTLE], P[P_FRONT_SHARE], P[P_TCS_ENABLED], P[P_TCS_CYCLE_TIME],
                          P[P_TCS_SLIP_TARGET], P[P_TCS_SLIP_BAND], P[P_TCS_MIN_SPEED], P[P_TCS_ENGINE_GAIN],
                          P[P_TCS_ENGINE_PROPORTIONAL_GAIN], P[P_TCS_BRAKE_GAIN], P[P_TCS_MAX_PRESSURE],
                          P[P_TCS_ACTUATOR_TIME])
