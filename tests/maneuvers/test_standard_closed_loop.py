@@ -101,7 +101,9 @@ def test_acceleration_against_performance_theory(car):
     engine at its maximum-torque speed, and the upshifts at 95 % of the max-power speed rather than where the
     next gear pulls harder. First gear's force (≈ 11 kN) exceeds the front axle's adhesion, so the launch
     spins the wheels (sliding friction below the peak the theory's cap uses) and the spinning engine
-    upshifts early: at most 1 s more than the shift interruptions (the run gives ≈ 0.7 s)."""
+    upshifts early: at most 1 s more than the shift interruptions (the run gives ≈ 0.7 s). Without the
+    traction control (tests/model/test_traction_control.py has the launch with it)."""
+    car = car.with_changes({"brakes.tcs_enabled": False})
     r = run("acceleration_0_100", car)
     m = r.metrics
     assert m["theory_time"] == pytest.approx(perf.acceleration_run(car).time_to_target)
@@ -134,8 +136,9 @@ def test_gradeability_search_against_the_adhesion_limit(car, tire_mu):
     """Front drive: the steepest grade is adhesion limited (first gear's engine limit is far steeper),
     tan θ = (μ l2/L − f0)/(1 + μ h/L) with the load shift on the slope (Wong §3.4). A driver without
     traction control spins the wheels, so the grade held lies between the sliding-friction and the peak
-    friction limits (resolution 0.01 of the search)."""
-    m = run("gradeability", car).metrics
+    friction limits (resolution 0.01 of the search); the traction control is off (with it:
+    tests/model/test_traction_control.py)."""
+    m = run("gradeability", car.with_changes({"brakes.tcs_enabled": False})).metrics
     assert m["adhesion_limited"] == 1.0
     assert m["engine_grade"] == pytest.approx(perf.max_gradient(car)[0].engine_grade)
     peak, slide = tire_mu

@@ -29,6 +29,7 @@ from vdlab.model.powertrain import (
     pack_full_load_curve,
     rotating_mass_factor,
 )
+from vdlab.model.differentials import pack_differentials
 from vdlab.params.derived import drag_line, full_load_curve
 
 CAR = vdlab.load_vehicle("compact_hatchback").data
@@ -55,10 +56,13 @@ def _drag(w):
     return DRAG[0] + DRAG[1] * w
 
 
+OPEN_DIFFERENTIALS = pack_differentials(TR)  # the library car's: open, the split alone
+
+
 def _dl(we, wheels, m_other, inertias, throttle, clutch, gear, share, out):
     driveline(we, wheels, m_other, inertias, throttle, clutch, float(gear), FULL, DRAG, W_MIN, W_MAX,
               ENG.idle_speed, ENG.max_speed, ENG.inertia, TR.gearbox_inertia, RATIOS, EFFS, TR.reverse_ratio,
-              TR.final_drive_ratio, share, TR.clutch_capacity, CLUTCH_LOCK_TIME, out)
+              TR.final_drive_ratio, share, TR.clutch_capacity, CLUTCH_LOCK_TIME, OPEN_DIFFERENTIALS, out)
 
 
 # --- engine -----------------------------------------------------------------------------------------------
