@@ -143,6 +143,7 @@ nav:
       - Tires: exercises/tires.md
       - Aerodynamics: exercises/aerodynamics.md
       - Longitudinal performance: exercises/performance.md
+      - Differentials and traction control: exercises/traction.md
       - Braking: exercises/braking.md
       - Lateral dynamics: exercises/lateral.md
       - Vertical dynamics: exercises/vertical.md

@@ -577,6 +577,17 @@ def _hand_vertical_3():
     return (_front_body_frequency(30e3) / _front_body_frequency(25e3) - 1) * 100
 
 
+def _hand_traction_2():
+    # the front axle's adhesion limit on mu = 0.3 less the rolling resistance, over the first gear's mass factor
+    import vdlab
+    from vdlab.analysis import performance
+
+    car = vdlab.load_vehicle("compact_hatchback")
+    m = car.data.general.mass
+    return (performance.adhesion_limit(car, 0.3) - car.data.resistances.rolling_resistance_f0 * m * G) \
+        / (m * performance.rotating_mass_factor(car, 1))
+
+
 HAND = {"tires-1": _hand_tires_1, "aero-1": _hand_aero_1, "performance-1": _hand_performance_1,
         "braking-1": _hand_braking_1, "lateral-1": _hand_lateral_1, "vertical-1": _hand_vertical_1,
         "tires-3": _hand_tires_3, "aero-3": _hand_aero_3, "performance-3": _hand_performance_3,
@@ -605,6 +616,7 @@ def _hand_controls_2():
 
 
 HAND["controls-3"] = lambda: 0.9 * G / (80 / 3.6)  # the ESC reference's cap μ g/v at 80 km/h
+HAND["traction-1"] = lambda: 0.2 * 4000 * 0.31 * (1 + 2.5)  # T_low (1 + TBR), the torque bias ratio
 # exercises that need the simulation: the stated answer is the model's; the hand calculation is the theory the
 # text compares it with, within the tolerance the text explains
 SIMULATED = {
@@ -621,6 +633,7 @@ SIMULATED = {
     "fitting-2": (_hand_fitting_2, 0.01),  # K grows with a_y across the fitted 0.5-2 m/s^2: +0.5 %
     "controls-1": (_hand_controls_1, 0.04),  # rear tires' higher peak and drag, less the ABS cycling: -2 %
     "controls-2": (_hand_controls_2, 0.10),  # load moves to the low-μ side as the car yaws and slides: -8 %
+    "traction-2": (_hand_traction_2, 0.08),  # the controlled slip's spread about the tire's peak: -6.5 %
 }
 UNITS = ("tires", "aerodynamics", "performance", "braking", "lateral", "vertical")
 
