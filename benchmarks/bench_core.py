@@ -6,7 +6,8 @@ steering at 80 km/h) on the ``suv`` (Magic Formula 6.1 sample tire) with
 One table, measured in one run: (a) the run after compilation in each of
 these settings, with its accuracy against RK4 at 0.1 ms, (b) the same model
 uncompiled, (c) compile time cold and cached, (d) CommonRoad's multi-body model, (e) the closed-loop ISO 3888-1
-double lane change against the open loop, (h) that run with the ESC on against off, (f) the whole ``vdlab run``
+double lane change against the open loop, (h) that run with the ESC on against off, (i) with ESC and traction
+control on against both off, (f) the whole ``vdlab run``
 command with and without plots, (g) memory of a 60-s run against a process
 that only loads numba, (h) where the time of one run goes (Python set-up,
 tire kernel, rest of the right-hand side, integrator). Each measurement that needs a fresh process runs
@@ -46,6 +47,7 @@ MEMORY_TARGET_MB = 150.0
 COMMONROAD_TARGET = 5.0  # vdlab at least this many times faster
 CLOSED_LOOP_TARGET = 1.5  # closed-loop cost per simulated second at most this many times the open loop's
 ESC_TARGET = 1.2  # the closed-loop run with the stability control on at most this many times the run without
+TRACTION_TARGET = 1.2  # the closed-loop run with ESC and traction control on at most this many times without both
 
 
 def _vehicle():
@@ -107,6 +109,26 @@ def closed_loop_maneuver():
     return ClosedLoop(path=np.column_stack((x + lead_in, y)), speed=speed, initial_speed=speed,
                       duration=(lead_in + track.length + run_out) / speed, name="iso3888_1_80",
                       stop_at_path_end=True, driver=DriverSettings(min_preview=3.0))
+
+
+def traction_cost(man, repeats: int) -> tuple[str, str, str]:
+    """(i) The closed-loop run ``man`` with the stability and the traction control on against both off, timed in
+    turn as (h): the ratio of the best wall times, and how long the traction control intervened."""
+    from vdlab.sim.simulate import simulate
+
+    cars = {on: _vehicle().with_changes({"brakes.esc_enabled": on, "brakes.tcs_enabled": on}) for on in (False, True)}
+    walls = {False: math.inf, True: math.inf}
+    runs = {on: simulate(cars[on], man, dt=DT, output_rate=RATE) for on in (False, True)}  # loads the kernels
+    for _ in range(repeats):
+        for on in (False, True):
+            wall, runs[on] = _best(lambda: simulate(cars[on], man, dt=DT, output_rate=RATE), 1)
+            walls[on] = min(walls[on], wall)
+    ratio = walls[True] / walls[False]
+    active = float(runs[True].df["tcs_active"].mean() * runs[True].stop_time)
+    verdict = "meets" if ratio <= TRACTION_TARGET else "misses"
+    return (f"(i) the run of (e) with ESC and traction control on against both off ({active:.2f} s of traction "
+            "control intervention)", f"{walls[True] * 1e3:.0f} ms",
+            f"{ratio:.2f}x the run without ({verdict} the ≤ {TRACTION_TARGET:g} target)")
 
 
 def esc_cost(man, repeats: int) -> tuple[str, str, str]:
@@ -426,6 +448,7 @@ def main(quick: bool = False) -> None:
                  f"the ≤ {CLOSED_LOOP_TARGET:g} target)"))
 
     rows.append(esc_cost(man, repeats))
+    rows.append(traction_cost(man, repeats))
 
     # (f) the whole command
     command = _cli_command()
