@@ -146,3 +146,24 @@ def test_split_launch_open_equal_torques_lsd_its_bias_ratio_locked_one_speed(spl
         assert np.all(np.isfinite(run.to_numpy(dtype=float)))
         assert math.isclose(run["front_axle_speed"].iloc[-1],
                             0.5 * (run["wheel_speed_fl"] + run["wheel_speed_fr"]).iloc[-1])
+
+
+def test_awd_centre_locked_and_coupling_on_low_friction():
+    """The all-wheel-drive SUV at full throttle in first gear on μ = 0.3 (its front axle, the heavier, spins
+    first with the open centre's 50/50 split): locked, both axles turn at one mean speed; a hang-on coupling with
+    90 % to the front moves torque to the slower rear axle (negative transfer), at most its capacity."""
+    suv = vdlab.load_vehicle("suv")
+    man = OpenLoop(throttle=1.0, gear=1.0, initial_speed=3.0, road_friction=0.3, duration=1.0, initial_gear=1,
+                   name="awd launch")
+    runs = {kind: vdlab.simulate(suv.with_changes({"brakes.tcs_enabled": False, "transmission.centre_differential":
+                                                   kind, "transmission.torque_split_front": split}), man).df
+            for kind, split in (("open", 0.5), ("locked", 0.5), ("coupling", 0.9))}
+    assert (runs["open"]["front_axle_speed"] - runs["open"]["rear_axle_speed"]).iloc[-1] > 5.0
+    late = runs["locked"].index > 0.1
+    d = runs["locked"][late]
+    assert np.max(np.abs(d["front_axle_speed"] - d["rear_axle_speed"])) < 1e-3
+    d = runs["coupling"]
+    assert d["centre_differential_transfer_torque"].iloc[-1] < -100.0
+    assert d["centre_differential_transfer_torque"].min() >= -suv.data.transmission.coupling_capacity - 1e-9
+    for run in runs.values():
+        assert np.all(np.isfinite(run.to_numpy(dtype=float)))
