@@ -34,7 +34,9 @@ max-power speed) and its launch clutch.
 0.1 and the car climbs at the hold speed; on 0.30 the launch spins the
 front wheels (the grade has moved load to the rear: at the theory's limit
 the front axle carries 74 % of its static load) and they do not recover, as
-the driver model has no traction control. A spinning tire delivers its
+the car's traction control is switched off here (with it on, as the library car
+has it, the search passes 0.39 and 0–100 km/h takes 8.74 s: the exercise page on
+[traction control](../exercises/traction.md)). A spinning tire delivers its
 sliding friction: μ<sub>x</sub> = 0.74 at κ = 1 gives a grade of 0.38 in the
 formula above, and μ<sub>x</sub> = 0.59 at the slip it runs at on 0.30 (about 7)
 gives 0.31, between the two trials. The theory's 0.50 is the grade of a
@@ -74,7 +76,8 @@ from vdlab.params.derived import G
 OUT = os.environ.get("VDLAB_EXAMPLE_OUT", ".")
 KMH = 3.6
 
-car = vdlab.load_vehicle("compact_hatchback")
+# the car that spins its wheels: its traction control off (tests/model/test_traction_control.py has it on)
+car = vdlab.load_vehicle("compact_hatchback").with_changes({"brakes.tcs_enabled": False})
 g = car.data.general
 derived = car.derived
 fz_static = derived.static_wheel_loads
