@@ -16,7 +16,7 @@ the slots after them (``W_*`` below) are scratch. Stages, in order:
 4. ``stage_suspension``: spring, damper, stops, anti-roll bar, bar geometry;
    generalized wheel-travel forces.
 5. ``stage_actuators``: aerodynamics, brakes (ABS; the stability control's pressures and torque
-   reduction, ``stage_esc``), powertrain, wheel spin.
+   reduction, ``stage_esc``; the traction control's, ``stage_tcs``), powertrain and differentials, wheel spin.
 6. ``stage_body``: external force and moment on the body, coupled
    accelerations (:mod:`vdlab.model.body`), recorded accelerations.
 
