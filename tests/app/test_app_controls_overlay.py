@@ -49,12 +49,12 @@ def _draw(client, sid, ids, channels):
 def test_a_run_with_esc_off_overlays_the_run_with_it_on(app):
     client = DashClient(flask_client=app.server.test_client())
     sid, _ = client.session()
-    car = vdlab.load_vehicle("compact_hatchback")  # ABS and ESC on in its file
+    car = vdlab.load_vehicle("compact_hatchback")  # ABS, ESC and TCS on in its file
     on = _finished(app, sid, car, "swd")
     off = _finished(app, sid, car.with_changes({"brakes.esc_enabled": False}), "swd")
     response = _draw(client, sid, [off.id, on.id], ["yaw_rate", "ay"])
     traces = response["output-time-plot"]["figure"]["data"]
-    name_on, name_off = f"{on.id} swd (ABS on, ESC on)", f"{off.id} swd (ABS on, ESC off)"
+    name_on, name_off = f"{on.id} swd (ABS on, ESC on, TCS on)", f"{off.id} swd (ABS on, ESC off, TCS on)"
     assert {t["name"] for t in traces} == {name_on, name_off}
     by_name = {(t["name"], t["yaxis"] if "yaxis" in t else "y"): t for t in traces}
     for axis in ("y", "y2"):  # each channel's plot holds both runs, on the same axes

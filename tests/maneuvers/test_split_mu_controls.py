@@ -44,22 +44,24 @@ def _brake_yaw_moment(car, d):
 
 
 def test_switches_are_the_brakes_enabled_flags_of_the_schema(monkeypatch):
-    """The systems are read from the schema by name: today ABS and ESC; a new brakes.*_enabled flag (a
-    traction control's) joins the choices of compare_controls without a change here."""
+    """The systems are read from the schema by name: today ABS, ESC and the traction control; a new
+    brakes.*_enabled flag (a hill-descent control's) joins the choices of compare_controls without a change
+    here."""
     from vdlab.params import schema
 
     assert [(s.name, s.path) for s in controls.switches()] == [("abs", "brakes.abs_enabled"),
-                                                               ("esc", "brakes.esc_enabled")]
+                                                               ("esc", "brakes.esc_enabled"),
+                                                               ("tcs", "brakes.tcs_enabled")]
     # the tests that offer it, each with its metrics again for the "off" run
     for name, metric in (("split_mu_acceleration", "heading_deviation"), ("split_mu_braking", "yaw_1s"),
                          ("sine_with_dwell", "passed")):
         entry = get(name).entry
-        assert entry.value("compare_controls").choices == ("none", "abs", "esc")
+        assert entry.value("compare_controls").choices == ("none", "abs", "esc", "tcs")
         assert metric + controls.OFF_SUFFIX in [m.name for m in entry.metrics]
     real = list(schema.iter_parameters())
-    tcs = dataclasses.replace(next(p for p in real if p.path == "brakes.esc_enabled"), path="brakes.tcs_enabled")
-    monkeypatch.setattr(schema, "iter_parameters", lambda: iter(real + [tcs]))
-    assert controls.compare_value().choices == ("none", "abs", "esc", "tcs")
+    hdc = dataclasses.replace(next(p for p in real if p.path == "brakes.esc_enabled"), path="brakes.hdc_enabled")
+    monkeypatch.setattr(schema, "iter_parameters", lambda: iter(real + [hdc]))
+    assert controls.compare_value().choices == ("none", "abs", "esc", "tcs", "hdc")
 
 
 def test_an_unknown_control_names_the_value_and_the_choices(car):
@@ -82,7 +84,7 @@ def test_an_unknown_control_names_the_value_and_the_choices(car):
     res = CliRunner().invoke(app, ["run", "split_mu_braking", "--compare-controls", "tcs_on", "--plots", "none"])
     assert res.exit_code == 2 and "Traceback" not in res.output
     assert [line for line in res.output.splitlines() if "compare_controls" in line] == \
-        ["  compare_controls: got 'tcs_on', expected one of 'none', 'abs', 'esc'"]
+        ["  compare_controls: got 'tcs_on', expected one of 'none', 'abs', 'esc', 'tcs' (did you mean 'tcs'?)"]
 
 
 def test_locked_brakes_yaw_moment_is_the_split_force_difference_times_half_track(bare):
@@ -196,7 +198,9 @@ def test_launch_with_an_open_differential(car):
     loads: the launch shifts load rearwards). The car stays below the ESC's brakes.esc_min_speed, so the
     ESC cannot act: ESC on and off are identical. Low μ on the left mirrors the deviations (1 %: the
     engine's spin is the car's only asymmetry) and keeps the correction and the speed gained; an even low
-    surface gives |ψ| < 1 mrad."""
+    surface gives |ψ| < 1 mrad. The traction control is off (its brake on the spinning wheel passes torque to
+    the gripping one and yaws the car: tests/model/test_traction_control.py)."""
+    car = car.with_changes({"brakes.tcs_enabled": False})
     m = run("split_mu_acceleration", car, compare_controls="esc").metrics
     assert abs(m["heading_deviation"]) < 5e-3 and abs(m["lateral_deviation"]) < 0.05
     fz = car.derived.static_wheel_loads[0]
