@@ -25,9 +25,10 @@ def test_slip_and_control_laws_by_hand():
     assert tcs_engine_reduction(0.0, 0.04, 0.0, 0.05, 2.0, 10.0, 0.01) == 0.0  # inside the band: idle
     assert tcs_engine_reduction(0.0, 0.2, 0.0, 0.05, 2.0, 10.0, 0.01) == pytest.approx(2.0 * 0.2 + 10 * 0.01 * 0.2)
     assert tcs_engine_reduction(0.99, 5.0, 0.0, 0.05, 2.0, 10.0, 0.01) == 1.0  # clipped
-    assert tcs_brake_pressure(0.0, 0.5, 0.45, 0.05, 10.0, 0.01, 0.6) == 0.0  # both wheels spin alike: no brake
-    assert tcs_brake_pressure(0.0, 0.5, 0.0, 0.05, 10.0, 0.01, 0.6) == pytest.approx(10 * 0.01 * 0.45)
-    assert tcs_brake_pressure(0.59, 2.0, 0.0, 0.05, 10.0, 0.01, 0.6) == 0.6
+    assert tcs_brake_pressure(0.0, 0.5, 0.45, 0.05, 10.0, 0.01, 0.6, True) == 0.0  # both spin alike: no brake
+    assert tcs_brake_pressure(0.0, 0.5, 0.0, 0.05, 10.0, 0.01, 0.6, True) == pytest.approx(10 * 0.01 * 0.45)
+    assert tcs_brake_pressure(0.0, 0.5, 0.0, 0.05, 10.0, 0.01, 0.6, False) == 0.0  # no throttle: no drive slip
+    assert tcs_brake_pressure(0.59, 2.0, 0.0, 0.05, 10.0, 0.01, 0.6, True) == 0.6
 
 
 def _launch(car, tcs, mu=0.3, gear=1.0, speed=3.0, duration=3.0, throttle=1.0, road=None):

@@ -32,8 +32,9 @@ reduction ρ (the throttle is scaled by ``1 - ρ``, as the ESC's) follows the ve
     \\rho_k = \\mathrm{clip}\\big(\\rho_{k-1} + K_p (e_k - e_{k-1}) + K_i T e_k,\\ 0, 1\\big),\\qquad
     e_k = \\lambda_k - \\lambda^*
 
-(``T`` the cycle time) until it has come back to 0; it starts only while the driver's throttle is open
-(an idling car creeping in gear has no torque to reduce). The combined reduction of ESC and TCS is the larger
+(``T`` the cycle time) until it has come back to 0. Both interventions start only while the driver's
+throttle is open: an idling car creeping in gear has no torque to reduce, and in a skid without throttle a
+wheel turning faster than its contact point moves along it is no drive slip. The combined reduction of ESC and TCS is the larger
 of the two.
 
 Brake intervention
@@ -90,12 +91,13 @@ def tcs_engine_reduction(reduction, error, previous_error, band, p_gain, i_gain,
 
 
 @jit
-def tcs_brake_pressure(pressure, error, partner_error, band, gain, cycle_time, max_pressure):
+def tcs_brake_pressure(pressure, error, partner_error, band, gain, cycle_time, max_pressure, driving):
     """A driven wheel's brake pressure ratio after one cycle: integral law on the slip difference to its axle
     partner beyond the band, ``(λ - λ_partner) - Δλ`` (errors ``error``, ``partner_error`` against the target),
-    started when the wheel's error exceeds ``band`` and the partner's by ``band``; idle once back at 0."""
+    started while ``driving`` (the throttle open) when the wheel's error exceeds ``band`` and the partner's by
+    ``band``; idle once back at 0."""
     difference = error - partner_error
-    if pressure <= 0.0 and not (error > band and difference > band):
+    if pressure <= 0.0 and not (driving and error > band and difference > band):
         return 0.0
     return min(max(pressure + gain * cycle_time * (difference - band), 0.0), max_pressure)
 
@@ -107,7 +109,8 @@ def tcs_update(tcs, t, omega, radius, wheel_vx, gear, throttle, front_share, ena
 
     Signals: ``omega`` (4) wheel spin speeds [rad/s], ``radius`` (4) rolling radii [m], ``wheel_vx`` (4)
     contact-point speeds along the wheels [m/s], ``gear`` (-1 reverse), ``throttle`` the driver's (without
-    it the engine loop does not start: there is no torque to reduce, e.g. an idling car creeping in gear),
+    it neither loop starts: there is no torque to reduce, e.g. an idling car creeping in gear, and a wheel
+    that turns faster than its contact point moves along it in a skid is no drive slip),
     ``front_share`` s (driven axles: front
     if s > 0, rear if s < 1). Parameters as in the schema (``brakes.tcs_*``); ``enabled`` 1 or 0. Returns True
     when the controller's activity changed (a new intervention or its end).
@@ -131,9 +134,9 @@ def tcs_update(tcs, t, omega, radius, wheel_vx, gear, throttle, front_share, ena
         if enabled > 0.5:
             e_a, e_b = s_a - slip_target, s_b - slip_target
             tcs[TCS_COMMAND + a] = tcs_brake_pressure(tcs[TCS_COMMAND + a], e_a, e_b, slip_band, brake_gain,
-                                                      cycle_time, max_pressure)
+                                                      cycle_time, max_pressure, throttle > 0.0)
             tcs[TCS_COMMAND + a + 1] = tcs_brake_pressure(tcs[TCS_COMMAND + a + 1], e_b, e_a, slip_band,
-                                                          brake_gain, cycle_time, max_pressure)
+                                                          brake_gain, cycle_time, max_pressure, throttle > 0.0)
         else:
             tcs[TCS_COMMAND + a] = 0.0
             tcs[TCS_COMMAND + a + 1] = 0.0
