@@ -46,11 +46,12 @@ def low_mu(car):
 
 
 def test_tcs_holds_the_driven_slip_in_its_band_on_low_friction(car, low_mu):
-    """After the first 0.5 s (the engine's torque has come down from full load), the slip the controller
-    measures stays inside target ± band (0.10 ± 0.05) for 95 % of the samples and its mean near the target;
-    the car accelerates near the adhesion limit (F_adh - f0 W)/(m δ_1) (front drive,
-    performance.adhesion_limit, Wong §3.1; aerodynamic drag below 10 N at these speeds) within 15 % (the tire's peak at κ ≈ 0.1 against the theory's μ, the slip band's spread), where without the
-    control the wheels spin far beyond the tire's peak (slip ratio above 1) and it accelerates less."""
+    """After the first 0.5 s (the engine's torque has come down from full load), the slip the controller measures stays
+    inside target ± band (0.10 ± 0.05) for 95 % of the samples and its mean near the target; the car accelerates
+    near the adhesion limit (F_adh - f0 W)/(m δ_1) (front drive, performance.adhesion_limit, Wong §3.1; aerodynamic
+    drag below 10 N at these speeds) within 15 % (the tire's peak at κ ≈ 0.1 against the theory's μ, the slip band's
+    spread), where without the control the wheels spin far beyond the tire's peak (slip ratio above 1) and it
+    accelerates less."""
     br = car.data.brakes
     d = low_mu[True]
     late = d["time"] > 0.5
@@ -75,10 +76,10 @@ def test_tcs_holds_the_driven_slip_in_its_band_on_low_friction(car, low_mu):
 
 
 def test_tcs_brakes_the_spinning_wheel_on_split_friction(car):
-    """μ 0.2 left, 1.0 right, open differential: the controller brakes the left (spinning) wheel, so the open differential passes the brake torque on to the gripping wheel: the car gains
-    at least twice the speed it gains without it (then both wheels carry the low side's sliding friction, 2 × 0.2
-    × 0.68 of the peak, against 0.2 + up to 1.0 with the brake), and less than on μ = 1 under both sides (the
-    ceiling)."""
+    """μ 0.2 left, 1.0 right, open differential: the controller brakes the left (spinning) wheel, so the open
+    differential passes the brake torque on to the gripping wheel: the car gains at least twice the speed it gains
+    without it (then both wheels carry the low side's sliding friction, 2 × 0.2 × 0.68 of the peak, against 0.2 + up
+    to 1.0 with the brake), and less than on μ = 1 under both sides (the ceiling)."""
     road = RoadMap.from_stations(s=[0.0, 300.0], friction_left=[0.2, 0.2], friction_right=[1.0, 1.0])
     on, off = (_launch(car, tcs, mu=1.0, duration=1.2, road=road) for tcs in (True, False))
     assert on["tcs_pressure_fl"].max() > 0.2
@@ -91,9 +92,9 @@ def test_tcs_brakes_the_spinning_wheel_on_split_friction(car):
 
 
 def test_tcs_quiet_at_rest_and_controls_in_reverse(car):
-    """In first gear without throttle the idling engine creeps the car (its wheels turn faster than it at
-    first): the controller never acts, as there is no torque to reduce and no spin difference to brake; in
-    neutral the car stays put (no motion from nothing). A full-throttle reverse start on μ = 0.3 spins the wheels backwards: the
+    """In first gear without throttle the idling engine creeps the car (its wheels turn faster than it at first): the
+    controller never acts, as there is no torque to reduce and no spin difference to brake; in neutral the car stays
+    put (no motion from nothing). A full-throttle reverse start on μ = 0.3 spins the wheels backwards: the
     controller cuts the torque, the car moves backwards and everything stays finite."""
     creep = _launch(car, True, speed=0.0, duration=1.0, throttle=0.0)
     assert np.all(creep[TCS_CHANNELS[:1] + TCS_CHANNELS[2:]].to_numpy() == 0.0)

@@ -34,8 +34,8 @@ reduction ρ (the throttle is scaled by ``1 - ρ``, as the ESC's) follows the ve
 
 (``T`` the cycle time) until it has come back to 0. Both interventions start only while the driver's
 throttle is open: an idling car creeping in gear has no torque to reduce, and in a skid without throttle a
-wheel turning faster than its contact point moves along it is no drive slip. The combined reduction of ESC and TCS is the larger
-of the two.
+wheel turning faster than its contact point moves along it is no drive slip. The combined reduction of ESC
+and TCS is the larger of the two.
 
 Brake intervention
 ------------------
