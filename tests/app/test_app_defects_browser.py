@@ -61,31 +61,6 @@ def figure_data(page, graph_id):
                          ".map(t => ({name: t.name, color: t.line && t.line.color, legend: t.showlegend}))")
 
 
-# Runs before the pick test below: after a pick over an edit is confirmed, an upload in the same session gets
-# no answer (no error box for a .tir file) - a defect of the app found by this order, not yet mended.
-def test_every_upload_answers(page):
-    tab(page, "vehicle")
-    upload = "#vehicle-upload input[type=file]"
-    page.set_input_files(upload, files=[{"name": TIRE_FILE.name, "mimeType": "application/octet-stream",
-                                         "buffer": TIRE_FILE.read_bytes()}])
-    page.wait_for_selector("#vehicle-error-box:has-text('tire property file')")
-    shot(page, "defects_upload_tir")
-    page.set_input_files(upload, files=[{"name": "big.toml", "mimeType": "text/plain", "buffer": b"#" * 3_000_000}])
-    page.wait_for_selector("#vehicle-error-box:has-text('3,000,000 bytes')")
-    assert "tire property file" not in page.inner_text("#vehicle-errors")  # the old message is replaced
-    good = (ROOT / "src" / "vdlab" / "library" / "vehicles" / "compact_hatchback.toml")
-    good = good if good.is_file() else next((ROOT / "src" / "vdlab" / "library").rglob("compact_hatchback.toml"))
-    for n in range(2):  # the same file twice: read twice (an edit in between shows that it was)
-        page.set_input_files(upload, files=[{"name": "mine.toml", "mimeType": "text/plain",
-                                             "buffer": good.read_bytes()}])
-        page.wait_for_selector("#vehicle-source:text-is('(upload: mine.toml)')")
-        assert page.inner_text("#vehicle-errors") == ""
-        if n == 0:
-            set_field(page, pid(path="general.mass", type="param"), "1500")
-            page.wait_for_selector("#vehicle-source:text-is('(upload: mine.toml, edited)')")
-    shot(page, "defects_upload_again")
-
-
 def test_an_edit_applies_as_entered_and_a_pick_over_it_asks_first(page):
     tab(page, "vehicle")
     mass = pid(path="general.mass", type="param")
@@ -110,6 +85,44 @@ def test_an_edit_applies_as_entered_and_a_pick_over_it_asks_first(page):
     page.wait_for_selector("#vehicle-source:text-is('(library vehicle suv)')")
     assert len(asked) == 2
     shot(page, "defects_vehicle_confirmed")
+
+
+def test_every_upload_answers(page):
+    tab(page, "vehicle")
+    upload = "#vehicle-upload input[type=file]"
+    page.set_input_files(upload, files=[{"name": TIRE_FILE.name, "mimeType": "application/octet-stream",
+                                         "buffer": TIRE_FILE.read_bytes()}])
+    page.wait_for_selector("#vehicle-error-box:has-text('tire property file')")
+    shot(page, "defects_upload_tir")
+    page.set_input_files(upload, files=[{"name": "big.toml", "mimeType": "text/plain", "buffer": b"#" * 3_000_000}])
+    page.wait_for_selector("#vehicle-error-box:has-text('3,000,000 bytes')")
+    assert "tire property file" not in page.inner_text("#vehicle-errors")  # the old message is replaced
+    good = (ROOT / "src" / "vdlab" / "library" / "vehicles" / "compact_hatchback.toml")
+    good = good if good.is_file() else next((ROOT / "src" / "vdlab" / "library").rglob("compact_hatchback.toml"))
+    for n in range(2):  # the same file twice: read twice (an edit in between shows that it was)
+        page.set_input_files(upload, files=[{"name": "mine.toml", "mimeType": "text/plain",
+                                             "buffer": good.read_bytes()}])
+        page.wait_for_selector("#vehicle-source:text-is('(upload: mine.toml)')")
+        assert page.inner_text("#vehicle-errors") == ""
+        if n == 0:
+            set_field(page, pid(path="general.mass", type="param"), "1500")
+            page.wait_for_selector("#vehicle-source:text-is('(upload: mine.toml, edited)')")
+    shot(page, "defects_upload_again")
+
+
+def test_a_request_the_server_refuses_is_answered_in_the_page(page):
+    tab(page, "vehicle")
+    description = pid(path="info.description", type="param")
+    before = page.input_value(description)
+    page.fill(description, "x" * 25_000)  # past the longest text a form field may send (20 000): refused unread
+    page.press(description, "Enter")
+    alert = page.locator("#request-refused[role=alert]")
+    alert.wait_for()
+    assert "info.description.value" in alert.inner_text() and "25000 characters" in alert.inner_text()
+    shot(page, "defects_request_refused")
+    set_field(page, description, before + " (kept)")  # the next answer of the same callback clears the alert
+    page.wait_for_selector("#vehicle-applied:has-text('applied: info.description')")
+    alert.wait_for(state="hidden")
 
 
 def test_theory_refuses_a_field_and_names_each_limit(page):

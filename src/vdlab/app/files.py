@@ -22,6 +22,7 @@ from functools import lru_cache
 from pathlib import Path, PurePosixPath, PureWindowsPath
 from typing import Any, Iterable, Mapping
 
+from vdlab.app import limits
 from vdlab.errors import InputError, Problem
 
 TIRE_GROUPS = ("front", "rear", "fl", "fr", "rl", "rr")  # the tire sections of a vehicle file
@@ -86,10 +87,12 @@ def tire_table_problems(tire: Mapping | None) -> list[Problem]:
 
 
 def check_vehicle(vehicle, source: str | None = None):
-    """``vehicle`` when it reads files only from the library, else :class:`InputError`."""
+    """``vehicle`` when it reads files only from the library and its texts fit the app's form
+    (:func:`vdlab.app.limits.text_field_problems`), else :class:`InputError`."""
     problems = tire_table_problems(vehicle.to_dict().get("tire"))
     if not problems and Path(vehicle.base_dir).resolve() != library():
         problems = [Problem("tire", "a vehicle of the app reads its tire files from the library")]
+    problems += limits.text_field_problems(vehicle.flat())
     if problems:
         raise InputError(problems, source=source or "vehicle")
     return vehicle

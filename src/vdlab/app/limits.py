@@ -42,6 +42,11 @@ MAX_REQUEST_BYTES = max(8 * MAX_UPLOAD_BYTES, MAX_RESULTS_UPLOAD_CHARS + 64 * 10
 LONG_VALUES = {("vehicle-upload", "contents"): MAX_UPLOAD_CHARS,  # the only values allowed past MAX_VALUE_CHARS
                ("tire-upload", "contents"): MAX_UPLOAD_CHARS, ("road-upload", "contents"): MAX_UPLOAD_CHARS,
                ("results-upload", "contents"): MAX_RESULTS_UPLOAD_CHARS}
+# a free-text field of the vehicle form (a vehicle's sources and estimate notes, one per line: the library's longest
+# has about 2 000 characters); a vehicle with a longer text is refused when it is loaded (:func:`text_field_problems`),
+# so that every form the app shows fits the requests its page sends
+MAX_TEXT_FIELD_CHARS = 20_000
+LONG_FIELD_VALUES = {("param", "value"): MAX_TEXT_FIELD_CHARS}  # values of the dict ids of these types
 MAX_QUANTITY_CHARS = 64  # "-1.23456789e+03 N*m/rad" is 23 characters
 MAX_TABLE_ROWS = 500  # rows of a curve table, points of a table signal
 MAX_PLOTTED_CHANNELS = 12  # time plots drawn at once
@@ -144,12 +149,14 @@ def check_request(body: Any) -> str | None:
     """Why a callback request is refused (too long a string, too many values, too deep), or None.
 
     Walks the whole decoded body without recursion; a string may be longer than
-    :data:`MAX_VALUE_CHARS` only as the value of a property in :data:`LONG_VALUES`.
+    :data:`MAX_VALUE_CHARS` only as the value of a property in :data:`LONG_VALUES`
+    or of a dict id whose type is in :data:`LONG_FIELD_VALUES`. The reason names
+    the property whose value is too long (``general.mass.value``).
     """
     count = 0
-    stack: list[tuple[Any, int, int]] = [(body, 0, MAX_VALUE_CHARS)]
+    stack: list[tuple[Any, int, int, str]] = [(body, 0, MAX_VALUE_CHARS, "")]
     while stack:
-        item, depth, limit = stack.pop()
+        item, depth, limit, where = stack.pop()
         count += 1
         if count > MAX_REQUEST_VALUES:
             return f"the request has more than {MAX_REQUEST_VALUES} values"
@@ -157,16 +164,56 @@ def check_request(body: Any) -> str | None:
             return f"the request is nested more than {MAX_REQUEST_DEPTH} levels deep"
         if isinstance(item, str):
             if len(item) > limit:
-                return f"a value of {len(item)} characters is longer than the app accepts ({limit})"
+                return (f"{where + ': ' if where else ''}a value of {len(item)} characters is longer than the app "
+                        f"accepts ({limit})")
         elif isinstance(item, dict):
             cid, prop = item.get("id"), item.get("property")
-            long = LONG_VALUES.get((cid, prop)) if isinstance(cid, str) and isinstance(prop, str) else None
+            long, named = _long_limit(cid, prop), _property_name(cid, prop)
             for key, value in item.items():
-                stack.append((key, depth + 1, MAX_VALUE_CHARS))
-                stack.append((value, depth + 1, long if long and key == "value" else MAX_VALUE_CHARS))
+                stack.append((key, depth + 1, MAX_VALUE_CHARS, where))
+                stack.append((value, depth + 1, long if long and key == "value" else MAX_VALUE_CHARS,
+                              named if named and key == "value" else where))
         elif isinstance(item, list):
-            stack.extend((value, depth + 1, MAX_VALUE_CHARS) for value in item)
+            stack.extend((value, depth + 1, MAX_VALUE_CHARS, where) for value in item)
     return None
+
+
+def _long_limit(cid: Any, prop: Any) -> int | None:
+    """How long the value of property ``prop`` of component ``cid`` may be, when longer than the default."""
+    if not isinstance(prop, str):
+        return None
+    if isinstance(cid, str):
+        return LONG_VALUES.get((cid, prop))
+    if isinstance(cid, dict) and isinstance(cid.get("type"), str):
+        return LONG_FIELD_VALUES.get((cid["type"], prop))
+    return None
+
+
+def _property_name(cid: Any, prop: Any) -> str:
+    """How a refusal names a property: ``vehicle-upload.contents``, a form field by its path or key."""
+    if not isinstance(prop, str):
+        return ""
+    if isinstance(cid, dict):  # {"type": "param", "path": "general.mass"}: the path (the keys other than the type)
+        parts = [str(v) for k, v in sorted(cid.items()) if k != "type" and isinstance(v, (str, int))]
+        cid = ".".join(parts) or cid.get("type")
+    return f"{cid[:80]}.{prop[:40]}" if isinstance(cid, str) else ""
+
+
+def text_field_problems(flat: dict[str, Any]) -> list[Problem]:
+    """The free-text values of a vehicle (``flat``: path -> value) too long for the app's form: a text, or lines
+    of texts, of more than :data:`MAX_TEXT_FIELD_CHARS` characters."""
+    problems = []
+    for path, value in flat.items():
+        if isinstance(value, (list, tuple)) and value and all(isinstance(v, str) for v in value):
+            size = sum(len(v) for v in value) + len(value) - 1  # one per line, as the form shows them
+        elif isinstance(value, str):
+            size = len(value)
+        else:
+            continue
+        if size > MAX_TEXT_FIELD_CHARS:
+            problems.append(Problem(path, f"got a text of {size} characters, expected at most {MAX_TEXT_FIELD_CHARS} "
+                                    "(the app's form holds no longer one)", _shown(value)))
+    return problems
 
 # -- the workers, the session store and its files --------------------------------------
 MAX_WORKERS = 16  # simulation worker processes (each holds the compiled model: ~0.4 GB)

@@ -392,7 +392,7 @@ def _field_change(p, current, value):
     if kind == "flag":
         return bool(value)
     if kind == "texts":
-        text = limits.text_value(p.path, value)
+        text = limits.text_value(p.path, value, limits.MAX_TEXT_FIELD_CHARS)
         return [line.strip() for line in text.splitlines() if line.strip()]
     if kind == "numbers":
         text = limits.text_value(p.path, value).strip()
@@ -415,7 +415,7 @@ def _field_change(p, current, value):
             return p.default
         return common.to_change(text, p.unit, p.path)
     if isinstance(value, str):
-        return limits.text_value(p.path, value)
+        return limits.text_value(p.path, value, limits.MAX_TEXT_FIELD_CHARS)
     return value
 
 
