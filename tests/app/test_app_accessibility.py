@@ -184,6 +184,14 @@ def focused(page) -> dict:
                 top: e.getBoundingClientRect().top}; }""")
 
 
+# [ms the frame lasted, what had the focus] for each animation frame during ``ms`` milliseconds
+FOCUS_FRAMES_JS = """ms => new Promise(done => { const frames = [], t0 = performance.now(); let last = t0;
+    const tick = now => { const e = document.activeElement;
+        frames.push([now - last, !e || e === document.body ? 'BODY' : e.id || e.tagName]); last = now;
+        if (now - t0 < ms) requestAnimationFrame(tick); else done(frames); };
+    requestAnimationFrame(tick); })"""
+
+
 def test_skip_link_and_tabs_by_keyboard(wide):
     page = wide
     show(page, KEYS[0])
@@ -298,10 +306,15 @@ def test_dropdown_by_keyboard(wide):
     page.keyboard.press("ArrowDown")
     chosen = page.evaluate("document.activeElement.value")
     page.keyboard.press("Enter")
+    # WAI-ARIA combobox pattern: once the list closes the focus is on the combobox again, not on the page body.
+    # Each frame's focus for a second and a half: the list's removal may leave the body focused for a frame or
+    # two (100 ms at most) before the wiring (vdlab.js) gives the focus back; the dropdown's own return of the
+    # focus came as much as 0.45 s later
+    frames = page.evaluate(FOCUS_FRAMES_JS, 1500)
+    on_body = sum(dt for dt, where in frames if where == "BODY")
+    assert on_body < 100 and frames[-1][1] == "vehicle-library", frames
     page.wait_for_selector(f"#vehicle-status:has-text('library vehicle {chosen}')", timeout=60_000)
-    # Open defect: after the pick the focus should stay on the dropdown; it does when this test runs alone, but
-    # after the tab-order test above it drops to the page body (the vehicle form renders again). Not asserted
-    # until it is mended; the pick itself by keyboard is.
+    assert focused(page)["id"] == "vehicle-library", focused(page)  # and it stays there when the screen has answered
 
 
 def test_curve_table_by_keyboard(wide):

@@ -9,7 +9,10 @@
      named by the <label for> of its id; a checklist is a group of checkboxes (not a listbox), named the same way;
    - a file upload's hidden input leaves the tab order (its visible button is the tab stop) and gets a name;
    - a curve table can be focused, scrolled and edited with the keyboard (and left with Tab), and is named by its
-     curve title.
+     curve title;
+   - the focus is never dropped to the page body by a change of the page: when the focused element is removed (an
+     option of a dropdown whose list closes after a pick, a field of a form rendered again) it goes to its stand-in,
+     the dropdown's button or the new element of the same id, as WAI-ARIA's combobox pattern asks.
    The wiring runs again whenever Dash changes the page. */
 (function () {
   "use strict";
@@ -115,6 +118,31 @@
     });
   }
 
+  // The element that has the focus, and where the focus goes should it be removed: the button of the dropdown
+  // whose list it is in, else the element that then has its id. A stand-in is sought for a short while only, so
+  // that a field rendered much later never takes the focus from where the user has since put it.
+  var FOCUS_KEEP_MS = 3000;
+  var lastFocus = null, lostAt = 0;
+  document.addEventListener("focusin", function (event) {
+    var el = event.target;
+    var wrap = el.closest && el.closest(".dash-dropdown-wrapper");
+    var button = wrap ? wrap.querySelector("button.dash-dropdown[id]") : null;
+    if (!button && !el.id) button = document.querySelector("button.dash-dropdown[aria-expanded=true][id]");  // its list
+    lastFocus = {el: el, id: button ? button.id : el.id || null};
+    lostAt = 0;
+  }, true);
+
+  function keepFocus() {
+    if (!lastFocus || lastFocus.el.isConnected || !lastFocus.id) return;
+    var active = document.activeElement;
+    if (active && active !== document.body && active !== document.documentElement) return;
+    var now = Date.now();
+    if (!lostAt) lostAt = now;
+    if (now - lostAt > FOCUS_KEEP_MS) { lastFocus = null; return; }
+    var standIn = document.getElementById(lastFocus.id);
+    if (standIn && standIn.getClientRects().length > 0 && !standIn.disabled) standIn.focus({preventScroll: true});
+  }
+
   var pending = false;
   function wire() {
     pending = false;
@@ -122,6 +150,7 @@
     wireDropdowns();
     wireUploads();
     wireScrollers();
+    keepFocus();
   }
   function schedule() {
     if (!pending) { pending = true; requestAnimationFrame(wire); }
