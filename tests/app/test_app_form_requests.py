@@ -15,14 +15,16 @@ from __future__ import annotations
 import base64
 import json
 import math
+import re
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
 pytest.importorskip("dash", reason="dash is not installed")
 
 import vdlab  # noqa: E402
-from vdlab.app import jobs, limits  # noqa: E402
+from vdlab.app import common, jobs, limits, vehicle_data  # noqa: E402
 from vdlab.app.main import create_app  # noqa: E402
 
 from dash_requests import DashClient, find  # noqa: E402  (tests/app is on the path of its own tests)
@@ -54,7 +56,7 @@ class Form:
 
     def load(self, tree) -> None:
         """Take the fields of a rendered form (a layout, or the render callback's ``vehicle-form``)."""
-        self.fields, self.tables = {}, {}
+        self.fields, self.tables, self.sections = {}, {}, []
         stack = [tree]
         while stack:
             node = stack.pop()
@@ -65,6 +67,8 @@ class Form:
                     self.fields[cid["path"]] = props.get("value")
                 elif isinstance(cid, dict) and cid.get("type") == "curve-table":
                     self.tables[cid["key"]] = props.get("data")
+                elif isinstance(cid, dict) and cid.get("type") == "section-error":
+                    self.sections.append(cid)
                 stack.extend(node.values())
             elif isinstance(node, list):
                 stack.extend(node)
@@ -89,7 +93,8 @@ class Form:
             state=[("vehicle-upload", "contents", upload), ("vehicle-upload", "filename", filename),
                    ("session-id", "data", self.sid)],
             outputs=[("vehicle-store", "data"), [({"path": p, "type": "param-error"}, "children")
-                                                 for p in self.fields], [],
+                                                 for p in self.fields],
+                     [(cid, "children") for cid in self.sections],
                      ("vehicle-errors", "children"), ("vehicle-confirm", "displayed"),
                      ("vehicle-confirm", "message"), ("vehicle-upload", "contents"), ("vehicle-note", "children")],
             changed=[changed])
@@ -145,17 +150,20 @@ def test_an_upload_after_a_confirmed_pick_over_an_edit_is_answered_and_after_a_r
         assert "tire property file" in assert_answered(status, body), attempt
 
 
-@pytest.mark.parametrize("name", vdlab.list_vehicles())
-def test_the_form_of_every_library_vehicle_fits_the_requests_of_its_page(client, name):
+def test_the_form_of_every_library_vehicle_fits_the_requests_of_its_page(client):
     form = page_load(client)
-    status, body = form.action("library", library=name)
-    assert_answered(status, body)
-    assert f"library vehicle {name}" in form.render(body["response"]["vehicle-store"]["data"])
-    # every field as rendered, sent back with an edit of one: the request is read and the edit applied alone
-    status, body = form.action("edit", edit=("general.mass", "1234"))
-    text = assert_answered(status, body)
-    assert "applied: general.mass" in text and " and " not in body["response"]["vehicle-note"]["children"]["props"][
-        "children"]
+    for name in vdlab.list_vehicles():
+        status, body = form.action("library", library=name)
+        assert_answered(status, body)
+        if body["response"].get("vehicle-confirm", {}).get("displayed"):  # the last car's edit: asked first
+            status, body = form.action("confirm", library=name, confirmed=1)
+            assert_answered(status, body)
+        assert f"library vehicle {name}" in form.render(body["response"]["vehicle-store"]["data"]), name
+        # every field as rendered, sent back with one edit: the request is read and that edit alone applied
+        status, body = form.action("edit", edit=("general.mass", "1234"))
+        note = body["response"]["vehicle-note"]["children"]["props"]["children"]
+        assert_answered(status, body)
+        assert note == "applied: general.mass", (name, note)
 
 
 # -- the bound of a request names the field -----------------------------------------------------------
@@ -182,3 +190,100 @@ def test_a_vehicle_with_a_text_longer_than_the_form_holds_is_refused_at_its_fiel
     text = assert_answered(status, body)
     assert "info.description" in text and f"at most {limits.MAX_TEXT_FIELD_CHARS}" in text
     assert "the vehicle was not changed" in text
+
+
+# -- odd and hostile uploads ------------------------------------------------------------------------
+
+GOOD = (LIBRARY / "compact_hatchback.toml").read_bytes()
+ODD_UPLOADS = {  # file -> (bytes, what the answer must say: the field or the reason)
+    "empty.toml": (b"", "general.mass"),  # every required parameter missing, each named
+    "photo.toml": (bytes(range(256)) * 4, "binary"),
+    "latin1.toml": (GOOD.replace(b"[info]", "[info]\n# Citro\u00ebn".encode("latin-1"), 1), "not UTF-8"),
+    "utf16.toml": (GOOD.decode().encode("utf-16"), "UTF-16"),
+    "nested.toml": (b"a = " + b"[" * 5000 + b"]" * 5000, "nested more than"),  # past the parser's stack
+    "unknown_section.toml": (GOOD + b"\n[rocket]\nthrust = 5\n", "rocket: unknown key 'rocket'"),
+    "unknown_key.toml": (GOOD.replace(b"[general]", b"[general]\nmasss = 1500", 1), "masss"),
+    "broken.toml": (b"[info\nname = 1", "not valid TOML"),
+    "huge_line.toml": (b"x = '" + b"a" * 200_000 + b"'", "x: unknown key 'x'"),
+}
+
+
+def test_an_odd_upload_is_refused_naming_why_and_the_vehicle_stays(app, client):
+    form = page_load(client)
+    session = app.vdlab_sessions.get(form.sid)  # in process, outside a request: the server's own record
+    revision = session.revision
+    for name, (raw, expected) in ODD_UPLOADS.items():
+        status, body = form.action("upload", upload=data_url(raw), filename=name)
+        text = assert_answered(status, body)
+        assert expected in text and "the vehicle was not changed" in text, (name, text[:800])
+        assert "vehicle-store" not in body["response"], name  # left as it was: nothing renders the form again
+        assert session.revision == revision and session.vehicle.source == "library vehicle compact_hatchback"
+
+
+def test_a_vehicle_file_as_editors_save_it_is_read_and_named_without_controls(client):
+    form = page_load(client)
+    saved = {"bom.toml": b"\xef\xbb\xbf" + GOOD,  # a byte-order mark, as some editors on Windows write it
+             "crlf.toml": GOOD.replace(b"\n", b"\r\n"),  # Windows line ends
+             # U+202E (right-to-left override) would show "gnp.toml" as "lmot.png"; the client's folders go
+             "..\\..\\x/\u202egnp.toml": GOOD}
+    for name, raw in saved.items():
+        status, body = form.action("upload", upload=data_url(raw, "text/plain"), filename=name)
+        assert_answered(status, body)
+        assert body["response"]["vehicle-store"]["data"]["name"] == "compact_hatchback", name
+        shown = name.replace("\u202e", "").rsplit("/", 1)[-1]
+        assert f"(upload: {shown})" in form.render(body["response"]["vehicle-store"]["data"]), name
+
+
+# -- any value typed into a field ---------------------------------------------------------------------
+
+MASS = next(p for p in common.parameters() if p.path == "general.mass")
+# a plain number (ASCII digits, an optional exponent) is a mass in the field's unit, kg
+PLAIN = re.compile(r"\s*[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]{1,3})?\s*", re.ASCII)
+ODD_TEXTS = ["-0", "+0", "0", "1e308", "1e309", "-1e308", "1e-320", "nan", "NaN", "inf", "-inf", "Infinity",
+             "0x5DC", "1_500", "\u0661\u0665\u0660\u0660", "1500\u00a0kg", "1.5 t", "1500 m", "1500 kg kg", "", " ",
+             "\x00", "9**9**9", "1500 kg/m^99", "\U0001f4a5", "\u202e0051", "1" * 64, "1" * 65, "1e3 lb"]
+typed = st.one_of(st.sampled_from(ODD_TEXTS), st.floats(allow_nan=True, allow_infinity=True).map(repr),
+                  st.floats(*MASS.typical).map(lambda f: f"{f:.6g}"), st.text(max_size=80),
+                  st.text(alphabet="0123456789.eE+- kgtlb/*^", max_size=30))
+
+
+@pytest.fixture(scope="module")
+def edited(app):
+    """A tab with one edit applied (the drag coefficient): every later answer must keep it."""
+    form = page_load(DashClient(flask_client=app.server.test_client()))
+    status, body = form.action("edit", edit=("resistances.drag_coefficient", "0.317"))
+    assert "applied: resistances.drag_coefficient" in assert_answered(status, body)
+    return form, app.vdlab_sessions.get(form.sid)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=typed)
+def test_any_value_typed_as_the_mass_is_applied_or_refused_at_its_field_and_the_other_edit_stays(edited, text):
+    form, session = edited
+    before, revision = session.vehicle.flat()["general.mass"], session.revision
+    form.fields["general.mass"] = vehicle_data.field_value(MASS, before)  # what the page shows: the mass in use
+    assume(text != form.fields["general.mass"])
+    status, body = form.action("edit", edit=("general.mass", text))
+    assert_answered(status, body)  # 80 characters at most: within every bound of a request
+    response = body["response"]
+    key = json.dumps({"path": "general.mass", "type": "param-error"}, separators=(",", ":"), sort_keys=True)
+    at_mass = response[key]["children"]
+    shown = [v["children"] for k, v in response.items() if k.endswith('-error"}') and v["children"] is not None]
+    refused = (response.get("vehicle-errors") or {}).get("children")
+    note = (response.get("vehicle-note", {}).get("children") or {}).get("props", {}).get("children")
+    mass = session.vehicle.flat()["general.mass"]
+    assert (note == "applied: general.mass") != (refused is not None), (text, note, refused)  # one answer
+    if refused is not None:  # refused at the field, or where a cross-check puts it: the vehicle in use stays
+        assert "1 problem(s) in form" in json.dumps(refused) or len(shown) > 1, (text, refused)
+        assert shown and mass == before and session.revision == revision, (text, shown)
+    else:
+        assert math.isfinite(mass) and MASS.typical[0] / 100 <= mass <= MASS.typical[1] * 100  # the hard range
+    plain = PLAIN.fullmatch(text) is not None
+    if plain and MASS.typical[0] <= float(text) <= MASS.typical[1]:
+        # within the typical range a plain number is the mass (the same float: no unit conversion for kg)
+        assert refused is None and mass == float(text), (text, refused)
+    elif plain and not MASS.typical[0] / 100 <= float(text) <= MASS.typical[1] * 100:
+        assert at_mass is not None, text  # beyond the hard range (100 times the typical one): named at the field
+    elif not re.search(r"[0-9]", text, re.ASCII):
+        assert at_mass is not None, text  # no ASCII digit: no number to read
+    assert session.vehicle.flat()["resistances.drag_coefficient"] == 0.317  # the other edit is never lost

@@ -29,15 +29,16 @@ from __future__ import annotations
 
 import base64
 import binascii
-import tomllib
+import codecs
 from pathlib import PurePosixPath
 
 import plotly.graph_objects as go
 from dash import ALL, MATCH, Input, Output, State, ctx, dash_table, dcc, html, no_update
 
 import vdlab
-from vdlab.app import common, estimated, files, limits
+from vdlab.app import common, estimated, files, limits, uploads
 from vdlab.errors import InputError, Problem
+from vdlab.io.input_files import decode_utf8, parse_toml
 
 TITLE = "Vehicle data"
 TIRE_SUFFIXES = (".tir",)
@@ -439,7 +440,7 @@ def vehicle_and_notes_from_upload(contents: str, filename: str | None):
     Its tire files are checked (library files only) before the vehicle is built,
     so that nothing looks for a file the upload names elsewhere.
     """
-    name = PurePosixPath(limits.text_value("filename", filename or "upload.toml", 200).replace("\\", "/")).name
+    name = uploads.file_name(filename, "upload.toml")  # its last part, without controls (no right-to-left tricks)
     try:
         _, data = limits.text_value("upload", contents, limits.MAX_UPLOAD_CHARS).split(",", 1)
         raw = base64.b64decode(data, validate=True)
@@ -452,16 +453,12 @@ def vehicle_and_notes_from_upload(contents: str, filename: str | None):
                          f"tire.front.tir_file / tire.rear.tir_file (the library's: "
                          f"{', '.join(files.library_tires()) or 'none'}); upload a vehicle TOML file here",
                          source=name)
+    if raw.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        raise InputError("the file is UTF-16 text; a vehicle file is TOML in UTF-8: save it as UTF-8", source=name)
     if b"\x00" in raw[:8192]:
         raise InputError("the file is binary, not UTF-8 text: a vehicle file is TOML text", source=name)
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise InputError("the file is not UTF-8 text (a vehicle file is TOML)", source=name) from None
-    try:
-        tire = tomllib.loads(text).get("tire")
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML: {exc}", source=f"upload: {name}") from None
+    text = decode_utf8(raw, "vehicle file", name)  # a byte-order mark (as some editors write) is dropped
+    tire = parse_toml(text, f"upload: {name}").get("tire")  # nesting bounded: no recursion past the stack
     problems = files.tire_table_problems(tire)
     if problems:
         raise InputError(problems, source=f"upload: {name}")
@@ -480,7 +477,13 @@ def _edit_summary(changes: dict) -> str:
 
 
 def show_problems(problems, field_ids, section_ids):
+    """The problems under the fields and sections of the page (``field_ids``, ``section_ids``: those it has) and
+    the rest at the top of the form; a problem of a field or section the page lacks is shown at the top, never
+    dropped."""
     at_field, at_section, general = common.place_problems(problems)
+    on_page = {i["path"] for i in field_ids}, {i["section"] for i in section_ids}
+    general = [*general, *(f"{path}: {m}" for path, ms in at_field.items() if path not in on_page[0] for m in ms),
+               *(f"{sec}: {m}" for sec, ms in at_section.items() if sec not in on_page[1] for m in ms)]
     fields = [common.error_list(at_field.get(i["path"], [])) if i["path"] in at_field else None for i in field_ids]
     secs = [common.error_list(at_section.get(i["section"], [])) if i["section"] in at_section else None
             for i in section_ids]
@@ -557,8 +560,7 @@ def register(app, sessions, mode=None) -> None:
             if trigger == "vehicle-upload-check":
                 if not isinstance(check, dict):
                     return unchanged
-                name = PurePosixPath(limits.text_value("filename", str(check.get("name") or filename or
-                                                                      "upload"), 200).replace("\\", "/")).name
+                name = uploads.file_name(str(check.get("name") or filename or "upload"), "upload")
                 if check.get("refused") or not upload:
                     size = check.get("bytes")
                     raise InputError(size_refusal(int(size)) if isinstance(size, int) and not isinstance(size, bool)
@@ -581,8 +583,10 @@ def register(app, sessions, mode=None) -> None:
                 common.note(f"applied: {_edit_summary(changes)}", "ok", id="vehicle-applied")
         except InputError as exc:
             fields, secs, general = show_problems(exc.problems, field_ids, section_ids)
-            head = f"{len(exc.problems)} problem(s) in {exc.source or 'the input'}; the vehicle was not changed"
-            if exc.source == "form":
+            from_form = trigger not in ("vehicle-library", "vehicle-confirm", "vehicle-upload-check")
+            source = "form" if from_form else exc.source  # an edit's cross-check too: the vehicle in use stays
+            head = f"{len(exc.problems)} problem(s) in {source or 'the input'}; the vehicle was not changed"
+            if source == "form":
                 head += " (the runs and the theory use the last valid vehicle, as applied before)"
             reset = None if trigger == "vehicle-upload-check" else no_update  # the same file again is read again
             return no_update, fields, secs, html.Div([html.B(files.scrub(head)), common.error_list(general)],
