@@ -164,7 +164,7 @@ def upload_call(client, sid, raw: bytes | None, filename: str, refused_bytes: in
         inputs=[("vehicle-library", "value", None), ("vehicle-upload-check", "data", check),
                 ("vehicle-apply", "n_clicks", None), ("vehicle-confirm", "submit_n_clicks", None), [], []],
         state=[("vehicle-upload", "contents", None if raw is None else _data_url(raw)),
-               ("vehicle-upload", "filename", filename), ("session-id", "data", sid)],
+               ("vehicle-upload", "filename", filename), ("session-id", "data", sid), ("vehicle-store", "data", None)],
         outputs=[("vehicle-store", "data"), [], [], ("vehicle-errors", "children"), ("vehicle-confirm", "displayed"),
                  ("vehicle-confirm", "message"), ("vehicle-upload", "contents"), ("vehicle-note", "children")],
         changed=["vehicle-upload-check.data"])
@@ -360,7 +360,7 @@ def vehicle_call(client, sid, trigger: str, library=None, fields=()):
                 ("vehicle-confirm", "submit_n_clicks", 1 if trigger == "confirm" else None),
                 [({"path": p, "type": "param"}, "value", v) for p, v in fields], []],
         state=[("vehicle-upload", "contents", None), ("vehicle-upload", "filename", None),
-               ("session-id", "data", sid)],
+               ("session-id", "data", sid), ("vehicle-store", "data", None)],
         outputs=[("vehicle-store", "data"), [({"path": p, "type": "param-error"}, "children") for p, _ in fields], [],
                  ("vehicle-errors", "children"), ("vehicle-confirm", "displayed"), ("vehicle-confirm", "message"),
                  ("vehicle-upload", "contents"), ("vehicle-note", "children")],

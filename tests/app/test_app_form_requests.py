@@ -52,6 +52,7 @@ class Form:
     def __init__(self, client: DashClient, tree):
         self.client = client
         self.sid: str | None = None
+        self.store = None  # the page's vehicle-store: the revision of the vehicle its form shows
         self.load(tree)
 
     def load(self, tree) -> None:
@@ -84,20 +85,23 @@ class Form:
                    "confirm": "vehicle-confirm.submit_n_clicks",
                    "edit": json.dumps({"path": edit[0] if edit else "", "type": "param"}, sort_keys=True,
                                       separators=(",", ":")) + ".value"}[trigger]
-        return self.client.call(
+        status, body = self.client.call(
             "..vehicle-store.data",
             inputs=[("vehicle-library", "value", library), ("vehicle-upload-check", "data", check),
                     ("vehicle-apply", "n_clicks", None), ("vehicle-confirm", "submit_n_clicks", confirmed),
                     [({"path": p, "type": "param"}, "value", v) for p, v in self.fields.items()],
                     [({"key": k, "type": "curve-table"}, "data", v) for k, v in self.tables.items()]],
             state=[("vehicle-upload", "contents", upload), ("vehicle-upload", "filename", filename),
-                   ("session-id", "data", self.sid)],
+                   ("session-id", "data", self.sid), ("vehicle-store", "data", self.store)],
             outputs=[("vehicle-store", "data"), [({"path": p, "type": "param-error"}, "children")
                                                  for p in self.fields],
                      [(cid, "children") for cid in self.sections],
                      ("vehicle-errors", "children"), ("vehicle-confirm", "displayed"),
                      ("vehicle-confirm", "message"), ("vehicle-upload", "contents"), ("vehicle-note", "children")],
             changed=[changed])
+        if isinstance(body, dict) and "vehicle-store" in body.get("response", {}):
+            self.store = body["response"]["vehicle-store"]["data"]
+        return status, body
 
     def render(self, store) -> str:
         """The form rendered again for ``store`` (what the page then holds); returns the vehicle's status text."""
@@ -115,7 +119,7 @@ class Form:
 def page_load(client: DashClient) -> Form:
     sid, layout = client.session()
     form = Form(client, find(layout, "vehicle-form"))
-    form.sid = sid
+    form.sid, form.store = sid, find(layout, "vehicle-store")["data"]
     return form
 
 
@@ -287,3 +291,36 @@ def test_any_value_typed_as_the_mass_is_applied_or_refused_at_its_field_and_the_
     elif not re.search(r"[0-9]", text, re.ASCII):
         assert at_mass is not None, text  # no ASCII digit: no number to read
     assert session.vehicle.flat()["resistances.drag_coefficient"] == 0.317  # the other edit is never lost
+
+
+# -- two tabs of one browser ------------------------------------------------------------------------
+
+def test_an_edit_in_a_second_tab_never_undoes_the_first_tabs_edit(app, client):
+    first, second = page_load(client), page_load(client)  # one cookie: one session, two forms
+    assert first.sid == second.sid
+    session = app.vdlab_sessions.get(first.sid)
+    status, body = first.action("edit", edit=("general.mass", "1450"))
+    assert "applied: general.mass" in assert_answered(status, body)
+    # the second tab's form still shows the mass before (1380 kg): sent back with its own edit, it is no change
+    status, body = second.action("edit", edit=("resistances.drag_coefficient", "0.29"))
+    assert body["response"]["vehicle-note"]["children"]["props"]["children"] == \
+        "applied: resistances.drag_coefficient"  # that edit alone
+    assert_answered(status, body)
+    flat = session.vehicle.flat()
+    assert flat["general.mass"] == 1450.0 and flat["resistances.drag_coefficient"] == 0.29  # both in force
+
+
+def test_edits_sent_before_the_answer_to_the_last_one_all_apply(app, client):
+    form = page_load(client)
+    session = app.vdlab_sessions.get(form.sid)
+    shown = form.store
+    for path, text in (("general.mass", "1460"), ("resistances.drag_coefficient", "0.3"),
+                       ("general.cg_height", "0.56")):
+        form.store = shown  # each request leaves before the answer to the one before it arrives
+        status, body = form.action("edit", edit=(path, text))
+        assert_answered(status, body)
+        note = body["response"]["vehicle-note"]["children"]["props"]["children"]
+        assert note.startswith("applied: ") and path in note, (path, note)  # with the earlier ones, sent again
+    flat = session.vehicle.flat()
+    assert (flat["general.mass"], flat["resistances.drag_coefficient"], flat["general.cg_height"]) == (1460.0, 0.3,
+                                                                                                      0.56)

@@ -140,7 +140,7 @@ def vehicle_action(client, sid, trigger, value, fields=(), filename=None):
     return client.call(
         "..vehicle-store.data", inputs=inputs,
         state=[("vehicle-upload", "contents", value if trigger == "upload" else None),
-               ("vehicle-upload", "filename", filename), ("session-id", "data", sid)],
+               ("vehicle-upload", "filename", filename), ("session-id", "data", sid), ("vehicle-store", "data", None)],
         outputs=[("vehicle-store", "data"), [({"path": p, "type": "param-error"}, "children") for p in shown],
                  [], ("vehicle-errors", "children"), ("vehicle-confirm", "displayed"),
                  ("vehicle-confirm", "message"), ("vehicle-upload", "contents"), ("vehicle-note", "children")],

@@ -39,6 +39,7 @@ from vdlab.errors import InputError, Problem
 UNKNOWN = ("this page's session is not known to the server (its cookie is missing or belongs to another "
            "session, or the session was deleted after weeks unseen): reload the page")
 COOKIE = "vdlab-session"
+KEPT_FORMS = 8  # vehicles of a session kept as forms may show them: tabs open on older ones are rare
 STORE_TOUCH_S = 600.0  # a session in use renews its last-seen time in the store at most this often
 
 
@@ -59,6 +60,8 @@ class Session:
     maneuver: Any = None
     maneuver_spec: dict | None = None
     revision: int = 0
+    vehicle_revision: int = 0  # how often the vehicle was set; a page's form shows the vehicle of one revision
+    shown: dict = field(default_factory=dict)  # the last vehicles by revision (flat), as forms may still show them
     uploads: dict = field(default_factory=dict)  # checked data of the later screens (an uploaded tire, a road)
     seen: float = field(default_factory=time.monotonic)
     touched: float = field(default_factory=time.monotonic)  # when the store last had its last-seen time renewed
@@ -80,11 +83,23 @@ class Session:
         label = f"{self.origin}, edited" if edited else self.origin
         vehicle = files.check_vehicle(dataclasses.replace(vehicle, source=label), source=label)
         self.vehicle, self.vehicle_store = vehicle, specs.vehicle_store(vehicle)
+        self.vehicle_revision += 1
+        self.shown[self.vehicle_revision] = vehicle.flat()
+        for old in [r for r in self.shown if r <= self.vehicle_revision - KEPT_FORMS]:
+            del self.shown[old]
         if self.notes:
             self.vehicle_store["notes"] = estimated.to_store(self.notes)  # kept with the vehicle
         self.revision += 1
         self._saved()
         return self.page_store()
+
+    def shown_at(self, page_store: Any) -> dict | None:
+        """The vehicle (flat) that a page's form shows, by the revision in its ``vehicle-store``; None when the
+        page names none or one no longer kept."""
+        revision = page_store.get("vehicle") if isinstance(page_store, dict) else None
+        if not isinstance(revision, int) or isinstance(revision, bool):
+            return None
+        return self.shown.get(revision)
 
     def set_maneuver(self, spec: dict, maneuver) -> dict:
         """Make the checked ``spec`` (and the maneuver built from it) this session's maneuver."""
@@ -96,7 +111,7 @@ class Session:
         return {"revision": self.revision}
 
     def page_store(self) -> dict:
-        return {"revision": self.revision, "name": getattr(self.vehicle, "name", "")}
+        return {"revision": self.revision, "name": getattr(self.vehicle, "name", ""), "vehicle": self.vehicle_revision}
 
     def state(self) -> dict:
         """What the store keeps of this session: plain data the server checked."""

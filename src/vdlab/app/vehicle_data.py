@@ -334,14 +334,17 @@ def is_edited(session) -> bool:
 
 # -- turning form values into changes -------------------------------------------------
 
-def changes_from_form(vehicle, values: dict[str, object], tables: dict[str, list[dict]]
+def changes_from_form(vehicle, values: dict[str, object], tables: dict[str, list[dict]], shown: dict | None = None
                       ) -> tuple[dict, list[Problem]]:
-    """``with_changes`` arguments for the fields that differ from ``vehicle``, and the problems found.
+    """``with_changes`` arguments for the fields that differ from what the form showed, and the problems found.
 
-    Every value is bounded before it is read (:mod:`vdlab.app.limits`); a tire
-    file must be one of the library (:func:`vdlab.app.files.tire_file_problem`).
+    ``shown`` is the vehicle (flat) the form was rendered from, None: ``vehicle``. A field left as it was shown
+    is no change, so that a tab whose form shows an older vehicle (another tab of the browser edited it since)
+    applies its own edits onto the session's vehicle and never undoes the other tab's. Every value is bounded
+    before it is read (:mod:`vdlab.app.limits`); a tire file must be one of the library
+    (:func:`vdlab.app.files.tire_file_problem`).
     """
-    flat = vehicle.flat()
+    flat = shown if shown is not None else vehicle.flat()
     decls = {p.path: p for p in common.parameters()}
     changes: dict = {}
     problems: list[Problem] = []
@@ -519,9 +522,10 @@ def register(app, sessions, mode=None) -> None:
         State("vehicle-upload", "contents"),
         State("vehicle-upload", "filename"),
         State("session-id", "data"),
+        State("vehicle-store", "data"),
         prevent_initial_call=True,
     )
-    def vehicle_action(library, check, _apply, _confirmed, values, tables, upload, filename, session_id):
+    def vehicle_action(library, check, _apply, _confirmed, values, tables, upload, filename, session_id, shown):
         field_ids = [o["id"] for o in ctx.outputs_list[1]]
         section_ids = [o["id"] for o in ctx.outputs_list[2]]
         cleared = ([None] * len(field_ids), [None] * len(section_ids))
@@ -539,6 +543,7 @@ def register(app, sessions, mode=None) -> None:
             if mode is not None and trigger in ("vehicle-library", "vehicle-confirm", "vehicle-upload-check"):
                 raise InputError([Problem("vehicle", f"the assignment {mode.assignment.id} sets the vehicle: "
                                           "only its editable parameters can change")])
+            base = session.shown_at(shown)  # what this page's form shows (another tab may have changed it since)
             if trigger in ("vehicle-library", "vehicle-confirm"):
                 if not library:
                     return unchanged
@@ -546,7 +551,7 @@ def register(app, sessions, mode=None) -> None:
                     raise InputError([Problem("vehicle", f"got {limits._shown(library)}, expected a library "
                                               f"vehicle: {', '.join(vdlab.list_vehicles())}")])
                 if trigger == "vehicle-library":
-                    pending, _ = changes_from_form(current, value_map, table_map)
+                    pending, _ = changes_from_form(current, value_map, table_map, base)
                     if is_edited(session) or pending:
                         edits = f"the edits of {current.name}" + (f" ({_edit_summary(pending)} not applied yet)"
                                                                   if pending else "")
@@ -568,7 +573,7 @@ def register(app, sessions, mode=None) -> None:
                 vehicle, notes = vehicle_and_notes_from_upload(upload, name)
                 return session.set_vehicle(vehicle, origin=vehicle.source, notes=notes), *cleared, None, False, \
                     no_update, None, None
-            changes, problems = changes_from_form(current, value_map, table_map)
+            changes, problems = changes_from_form(current, value_map, table_map, base)
             if mode is not None:
                 problems = [*problems, *mode.locked_problems(changes)]
             if problems:
