@@ -107,8 +107,15 @@ def problems_of(exc: Exception) -> list[Problem]:
 
 
 def error_list(messages: Iterable[str], id_=None) -> html.Div:
-    items = [html.Div(files.scrub(m), className="field-error") for m in messages]
+    items = [html.Div(_cut(files.scrub(m)), className="field-error") for m in messages]
     return html.Div(items, id=id_) if id_ is not None else html.Div(items)
+
+
+def _cut(text: str) -> str:
+    """A message as the page shows it: at most :data:`~vdlab.app.limits.MAX_MESSAGE_CHARS` characters (a reader may
+    quote a whole line of a hostile file)."""
+    limit = limits.MAX_MESSAGE_CHARS
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
 
 
 def note(text: str, kind: str = "info", **kw) -> html.Div:

@@ -47,6 +47,7 @@ LONG_VALUES = {("vehicle-upload", "contents"): MAX_UPLOAD_CHARS,  # the only val
 # so that every form the app shows fits the requests its page sends
 MAX_TEXT_FIELD_CHARS = 20_000
 LONG_FIELD_VALUES = {("param", "value"): MAX_TEXT_FIELD_CHARS}  # values of the dict ids of these types
+MAX_MESSAGE_CHARS = 600  # one message shown in the page (the longest the app writes, a list of valid keys, is ~300)
 MAX_QUANTITY_CHARS = 64  # "-1.23456789e+03 N*m/rad" is 23 characters
 MAX_TABLE_ROWS = 500  # rows of a curve table, points of a table signal
 MAX_PLOTTED_CHANNELS = 12  # time plots drawn at once

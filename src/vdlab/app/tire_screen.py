@@ -52,6 +52,9 @@ def uploaded_tire(contents, filename):
     from vdlab.model.tires.mf61 import mf_nominal, pack_mf
 
     name, raw = uploads.decoded(contents, filename, "tire property file", (".tir",), field="tire file")
+    problem = uploads.text_problem(raw, "tire property file")
+    if problem is not None:
+        raise InputError([Problem("tire file", problem, name)])
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import base64
 import binascii
+import codecs
 from pathlib import PurePosixPath
 
 from vdlab.app import limits
@@ -51,6 +52,15 @@ def decoded(contents, filename, what: str, suffixes: tuple[str, ...], max_bytes:
     if not header.startswith("data:") or len(raw) > max_bytes:
         raise InputError([Problem(field, f"the {what} {name!r} has {len(raw)} bytes, at most {max_bytes}", name)])
     return name, raw
+
+
+def text_problem(raw: bytes, what: str) -> str | None:
+    """Why ``raw`` is not the text a reader could parse (UTF-16, or binary: a NUL byte early on), or None."""
+    if raw.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        return f"the file is UTF-16 text; a {what} is UTF-8 text: save it as UTF-8"
+    if b"\x00" in raw[:8192]:
+        return f"the file is binary, not text: a {what} is text"
+    return None
 
 
 def text(raw: bytes, what: str, name: str, field: str = "upload") -> str:

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import base64
 import binascii
-import codecs
 from pathlib import PurePosixPath
 
 import plotly.graph_objects as go
@@ -456,10 +455,9 @@ def vehicle_and_notes_from_upload(contents: str, filename: str | None):
                          f"tire.front.tir_file / tire.rear.tir_file (the library's: "
                          f"{', '.join(files.library_tires()) or 'none'}); upload a vehicle TOML file here",
                          source=name)
-    if raw.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
-        raise InputError("the file is UTF-16 text; a vehicle file is TOML in UTF-8: save it as UTF-8", source=name)
-    if b"\x00" in raw[:8192]:
-        raise InputError("the file is binary, not UTF-8 text: a vehicle file is TOML text", source=name)
+    problem = uploads.text_problem(raw, "vehicle file (TOML)")
+    if problem is not None:
+        raise InputError(problem, source=name)
     text = decode_utf8(raw, "vehicle file", name)  # a byte-order mark (as some editors write) is dropped
     tire = parse_toml(text, f"upload: {name}").get("tire")  # nesting bounded: no recursion past the stack
     problems = files.tire_table_problems(tire)
