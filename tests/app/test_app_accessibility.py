@@ -303,8 +303,12 @@ def test_dropdown_by_keyboard(wide):
     assert names[0] == "Library vehicle", names
     page.keyboard.press("Enter")
     page.wait_for_selector("#vehicle-library[aria-expanded=true]")
+    # the list's search field takes the focus once the list has opened (a key pressed before goes elsewhere)
+    page.wait_for_function("document.activeElement.classList.contains('dash-dropdown-search')")
     page.keyboard.press("ArrowDown")
+    page.wait_for_function("document.activeElement.classList.contains('dash-options-list-option-checkbox')")
     chosen = page.evaluate("document.activeElement.value")
+    assert chosen in page.evaluate("[...document.querySelectorAll('[role=option]')].map(o => o.innerText.trim())")
     page.keyboard.press("Enter")
     # WAI-ARIA combobox pattern: once the list closes the focus is on the combobox again, not on the page body.
     # Each frame's focus for a second and a half: the list's removal may leave the body focused for a frame or
