@@ -1,6 +1,7 @@
 """Browser checks of the screens' answers users asked for: every tire channel plotted, one colour per run,
 a streamed CSV download, every upload answered, theory fields refused with the reason, the custom signals'
-units and limits, sweeps overlaid, edits applied as entered and a library pick over edits confirmed.
+units and limits, sweeps overlaid, edits applied as entered, a library pick over edits confirmed (and every
+upload answered after it) and a request the server refuses answered in the page.
 
 One app server (the stand-in simulation: the screens are checked, not the physics) and one Chromium for
 the module; each test saves a screenshot of what it checks in ``out/screenshots/``.
