@@ -5,7 +5,8 @@ library pick, an upload), so a form the server renders must fit the bounds its r
 (:func:`vdlab.app.limits.check_request`); a vehicle with a longer text had every later action of its tab refused
 unread, a confirmed pick of the SUV (whose estimate notes have about 2 000 characters) the first seen. Hostile
 and odd values and uploads are answered at their field with what was expected, never with a traceback, and an
-edit refused leaves the other edits in force.
+edit refused leaves the other edits in force; an edit in a second tab of the browser (one session), or edits sent
+before the answer to the last one, never undo another edit.
 
 In process through Flask's test client (:class:`dash_requests.DashClient`); no run is made.
 """
