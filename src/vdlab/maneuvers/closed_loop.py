@@ -53,6 +53,8 @@ DEFAULT_SPEED_INTEGRAL_TIME = 8.0  # s: T_i = 4 T_speed makes the PI speed loop 
 DEFAULT_ROAD_MARGIN = 1.0  # m beyond the lane edge before "left the road"
 PATH_SPACING = 0.25  # m: path table spacing
 PROFILE_DT = 0.05  # s: sampling of a speed signal into a time profile
+DEFAULT_WINDOW_TIME = 0.2  # s: T_w of the tracking law's feed-forward window (design choice)
+TIRES = "tires"  # a driver limit taken from the vehicle's tires
 
 
 def _si(name: str, value, unit: str, problems: list, positive=True, allow_none=False):
@@ -86,6 +88,12 @@ class DriverSettings:
     (None: no integral action) of the speed loop; dead_band [N] between throttle and brake;
     max_rate: steering-wheel rate limit [rad/s]; heading: "course" (compare the path with the
     direction of travel ψ + β: no offset from the CG's sideslip) or "yaw" (ψ, the textbook form).
+    lateral_limit: a_lim [m/s²] of the curvature the driver asks for, |κ| ≤ a_lim/v²; slip_limit: the
+    front slip angle α_peak [rad] the steering stays within (:mod:`vdlab.driver.limits`); each None
+    (off, the default) or "tires" (the vehicle's own: the smaller axle peak μ_y times g, and the front
+    tires' peak slip angle, at the static loads). lead_time T_a [s] (None: the preview-point law) and
+    window_time T_w [s]: the tracking law of :mod:`vdlab.driver.tracking` (mean path curvature over
+    T_w around T_a ahead as feed-forward, the error at the car fed back with ω = 1/T_p).
     """
 
     preview_time: Any = 1.0
@@ -97,6 +105,10 @@ class DriverSettings:
     dead_band: Any = DEFAULT_DEAD_BAND
     max_rate: Any = math.radians(1000.0)
     heading: str = "course"
+    lateral_limit: Any = None
+    slip_limit: Any = None
+    lead_time: Any = None
+    window_time: Any = DEFAULT_WINDOW_TIME
 
     def __post_init__(self):
         p: list[Problem] = []
@@ -110,6 +122,11 @@ class DriverSettings:
         if band is not None and band < 0:
             p.append(Problem("driver.dead_band", f"got {band:g} N, expected at least 0 N", band))
         object.__setattr__(self, "dead_band", band)
+        for key, unit in (("lateral_limit", "m/s^2"), ("slip_limit", "rad")):
+            if getattr(self, key) != TIRES:
+                object.__setattr__(self, key, _si(f"driver.{key}", getattr(self, key), unit, p, allow_none=True))
+        object.__setattr__(self, "lead_time", _si("driver.lead_time", self.lead_time, "s", p, allow_none=True))
+        object.__setattr__(self, "window_time", _si("driver.window_time", self.window_time, "s", p))
         if self.heading not in ("course", "yaw"):
             p.append(Problem("driver.heading", f"got {self.heading!r}, expected 'course' or 'yaw'", self.heading))
         if p:
@@ -397,6 +414,9 @@ class ClosedLoop:
         drv[L.D_SPEED_TIME] = st.speed_time
         drv[L.D_SPEED_INTEGRAL_TIME] = st.speed_integral_time or 0.0
         drv[L.D_DEAD_BAND] = st.dead_band
+        drv[L.D_LATERAL_LIMIT], drv[L.D_SLIP_LIMIT] = _driver_limits(vehicle, st)
+        drv[L.D_CG_TO_FRONT] = d.general.cg_to_front_axle
+        drv[L.D_LEAD_TIME], drv[L.D_WINDOW_TIME] = st.lead_time or 0.0, st.window_time
         drv[L.D_SPEED_AXIS] = prof.axis_code
         drv[L.D_GEAR_AUTO] = 1.0 if self.gear == "auto" else 0.0
         drv[L.D_FIXED_GEAR] = float(self.gear) if isinstance(self.gear, int) else 0.0
@@ -433,6 +453,19 @@ class ClosedLoop:
             we = max(v0 / drv[L.D_WHEEL_RADIUS] * ratio, float(model.P[P_IDLE_SPEED]))  # wheels through the gear
             u0[layout.IN_CLUTCH] = clutch_pedal_law(we, gp.clutch_open_speed, gp.clutch_full_speed)
         return ClosedLoopSetup(table, input_dt, pack_road(self.road), arrays, position, u0)
+
+
+def _driver_limits(vehicle, settings) -> tuple[float, float]:
+    """(a_lim [m/s²], α_peak [rad]) of the driver's limits, 0 where off; "tires": from the vehicle's tires."""
+    lateral, slip = settings.lateral_limit, settings.slip_limit
+    if TIRES in (lateral, slip):
+        from vdlab.analysis.tire_theory import axle_tires
+        from vdlab.params.derived import G
+
+        front, rear = axle_tires(vehicle)
+        lateral = min(front.mu_y, rear.mu_y) * G if lateral == TIRES else lateral  # a_y ≤ μ_y g
+        slip = front.alpha_peak if slip == TIRES else slip
+    return float(lateral or 0.0), float(slip or 0.0)
 
 
 def _understeer(vehicle) -> float:

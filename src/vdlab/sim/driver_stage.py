@@ -26,6 +26,8 @@ import math
 import numpy as np
 
 from vdlab.driver.gear import GO_BLIP, GO_CLUTCH, GO_GEAR, GO_THROTTLE, GS_N, clutch_pedal_law, gear_control
+from vdlab.driver.limits import limited_steering_rate
+from vdlab.driver.tracking import tracking_steering_rate
 from vdlab.driver.path import path_preview
 from vdlab.driver.speed import profile_lookup, speed_control
 from vdlab.driver.steering import limit_steering_rate, preview_distance, steering_gain, steering_rate
@@ -39,6 +41,7 @@ from vdlab.model.pack import (P_AIR_DENSITY, P_DRAG_AREA, P_ENGINE_CURVE_SPEED_M
                               P_ROLLING_F0, P_ROLLING_FV)
 from vdlab.model.powertrain import ENGINE_CURVE_SIZE, gear_ratio_and_efficiency, rotating_mass_factor
 from vdlab.model.state import X_DRIVER_SPEED, X_DRIVER_STEER, X_ENGINE_SPEED, X_OMEGA, X_U, X_V, X_X, X_Y, X_YAW
+from vdlab.model.state import X_R
 from vdlab.sim.channels import (CH_LATERAL_DEVIATION, CH_PATH_DISTANCE, CH_PREVIEW_DISTANCE,
                                 CH_PREVIEW_HEADING, CH_ROAD_BANK, CH_ROAD_GRADE, CH_ROAD_HEIGHT,
                                 CH_TARGET_SPEED)
@@ -107,7 +110,12 @@ D_ROAD_MARGIN = 31  # distance allowed beyond the lane edge [m]
 D_FIXED_GEAR = 32  # gear when D_GEAR_AUTO = 0
 D_UPSHIFT_LIGHT = 33  # closed-throttle up-shift line [rad/s]
 D_DOWNSHIFT_COAST = 34  # closed-throttle down-shift line [rad/s]
-N_DRIVER = 35
+D_LATERAL_LIMIT = 35  # a_lim [m/s²] of the requested curvature (<= 0: none; driver.limits)
+D_SLIP_LIMIT = 36  # α_peak [rad] of the front tires the steering stays within (<= 0: none)
+D_CG_TO_FRONT = 37  # l_f [m] (front slip angle of the slip limit)
+D_LEAD_TIME = 38  # T_a [s] of the tracking driver's feed-forward (<= 0: the preview-point law; driver.tracking)
+D_WINDOW_TIME = 39  # T_w [s], its window
+N_DRIVER = 40
 
 CTRL_DRIVER_UNTIL = 0
 CTRL_HOLD_FROM = 1
@@ -252,7 +260,18 @@ def driver_stage(t, x, u_in, P, drv, path, prof, control, run_data, work, rates)
         if gain <= 0.0:
             # linear single-track steady state δ_H = i_s (l + K_us v²)/R (Wong §5.1): effective wheelbase
             gain = steering_gain(drv[D_STEERING_RATIO], drv[D_WHEELBASE] + drv[D_UNDERSTEER] * u * u, L)
-        rate = steering_rate(delta, psi, psi1, dev, L, drv[D_TAU], gain)
+        if drv[D_LEAD_TIME] > 0.0:  # the tracking driver: curvature ahead and the error at the car
+            l_eff = drv[D_WHEELBASE] + drv[D_UNDERSTEER] * u * u
+            rate = tracking_steering_rate(delta, psi, path[2], drv[D_PATH_DS], s_here, dev, u, x[X_V], x[X_R],
+                                          drv[D_LEAD_TIME], drv[D_WINDOW_TIME], drv[D_PREVIEW_TIME], drv[D_TAU],
+                                          drv[D_STEERING_RATIO], l_eff, drv[D_LATERAL_LIMIT],
+                                          drv[D_SLIP_LIMIT], drv[D_CG_TO_FRONT])
+        elif drv[D_LATERAL_LIMIT] > 0.0 or drv[D_SLIP_LIMIT] > 0.0:  # the driver at the friction limit
+            rate = limited_steering_rate(delta, psi, psi1, dev, L, drv[D_TAU], gain, u, x[X_V], x[X_R],
+                                         drv[D_LATERAL_LIMIT], drv[D_SLIP_LIMIT], drv[D_STEERING_RATIO],
+                                         drv[D_CG_TO_FRONT])
+        else:
+            rate = steering_rate(delta, psi, psi1, dev, L, drv[D_TAU], gain)
         rates[0] = limit_steering_rate(delta, rate, drv[D_MAX_ANGLE], drv[D_MAX_RATE])
     # pedals: speed controller with integral action
     position = s_here if drv[D_SPEED_AXIS] < 0.5 else t

@@ -30,6 +30,8 @@ from vdlab.maneuvers.standard.common import M, V, declare, finish, frame, requir
 
 LEAD_IN = 60.0  # m of straight before section 1: the driver settles at the entry speed
 RUN_OUT = 40.0  # m after the last gate
+FREE_LEAD_IN = 30.0  # m before section 1 from which the least-curvature line may leave the lane-1 centre
+LINE_SPACING = 0.5  # m: sample spacing of the driver's line
 
 
 def _track(kind, vehicle, values):
@@ -46,12 +48,13 @@ def trial(kind, vehicle, values, ex, speed):
     from vdlab.sim.simulate import choose_gear
 
     track = _track(kind, vehicle, values)
-    x, y = track.centreline(spacing=0.5, lead_in=LEAD_IN, run_out=RUN_OUT)
+    x, y = driver_line(track, vehicle, values, speed)
     pts = np.column_stack((x + LEAD_IN, y))  # the run starts at x = 0, section 1 at x = LEAD_IN
     duration = (LEAD_IN + track.length + RUN_OUT) / speed
     kw = dict(path=pts, speed=speed, initial_speed=speed, duration=duration, name=f"iso{kind}_trial",
               stop_at_path_end=True,
-              driver=DriverSettings(preview_time=values["preview_time"], min_preview=3.0, tau=values["driver_delay"]))
+              driver=DriverSettings(preview_time=values["preview_time"], min_preview=3.0, tau=values["driver_delay"],
+                                    **_limits(values)))
     if kind == "3888-2":
         kw.update(gear=choose_gear(vehicle, speed), speed_control_until=LEAD_IN / speed, throttle=Constant(0.0))
     result = simulate_run(vehicle, ClosedLoop(**kw), ex)
@@ -72,6 +75,40 @@ def trial(kind, vehicle, values, ex, speed):
     for gate in track.gates:
         row[f"margin_{gate.name.replace(' ', '_')}"] = gates[gate.name]["margin"]
     return result, row
+
+
+def _limits(values):
+    """The driver's friction limits (:mod:`vdlab.driver.limits`): the tires' own, or none."""
+    on = values["driver_limits"] == "tires"
+    return {"lateral_limit": "tires" if on else None, "slip_limit": "tires" if on else None,
+            "lead_time": values["lead_time"] if values["lead_time"] > 0 else None}
+
+
+def driver_line(track, vehicle, values, speed):
+    """The line the driver steers along (x, y [m], origin at section 1): the lane centres, or the line of the
+    largest margin from the gates whose lateral acceleration at ``speed`` stays within ``line_share`` of the
+    tires' limit, or the least-curvature line where no line does (:mod:`vdlab.driver.corridor`)."""
+    if values["line"] == "centreline":
+        return track.centreline(spacing=0.5, lead_in=LEAD_IN, run_out=RUN_OUT)
+    from vdlab.analysis.tire_theory import axle_tires
+    from vdlab.driver.corridor import least_curvature_line, widest_line
+    from vdlab.params.derived import G
+
+    from vdlab.analysis.lateral import bicycle_model
+
+    g = vehicle.data.general
+    gates = [(q.x_start, q.x_end, q.y_right, q.y_left) for q in track.gates]
+    args = (gates, g.cg_to_front_axle, g.cg_to_rear_axle, g.width)
+    where = (max(speed * values["build_up_time"], LINE_SPACING), -LEAD_IN, track.length + RUN_OUT, LINE_SPACING)
+    bm = bicycle_model(vehicle)
+    # steady-state sideslip at the CG per curvature, β/κ = l_r - m l_f v²/(l C_r) (linear single-track model)
+    slip = dict(free_from=-FREE_LEAD_IN, sideslip_gain=bm.cg_to_rear_axle - bm.mass * bm.cg_to_front_axle * speed ** 2
+                / (bm.wheelbase * bm.cornering_stiffness_rear))
+    _, _, k_least = least_curvature_line(*args, 0.0, *where, **slip)
+    front, rear = axle_tires(vehicle)
+    k_plan = values["line_share"] * min(front.mu_y, rear.mu_y) * G / speed ** 2  # a_y = v² κ ≤ share μ g
+    x, y, _ = widest_line(*args, max((1.0 + values["line_reserve"]) * k_least, k_plan), *where, **slip)
+    return x, y
 
 
 def run_search(kind):
@@ -113,10 +150,34 @@ COMMON = [
     V("speed_step", "m/s", "5 km/h", "speed step of the search (≤ 5 km/h)", "V"),
     V("max_failures", "int", 5, "the search stops after this many consecutive failed speeds", "V"),
     V("search_max", "m/s", "160 km/h", "highest speed the search tries", "R"),
-    # the driver is a design choice, not part of the standard: a short preview keeps the corner cutting of a
-    # preview-point driver (≈ κ L²/2) inside the lane margins of ~0.2-0.3 m
-    V("preview_time", "s", "0.45 s", "driver preview time (preview distance = max(3 m, T_p v))", "R"),
-    V("driver_delay", "s", "0.05 s", "driver response delay τ", "R")]
+]
+
+
+def driver_values(preview_time, line, limits, lead_time):
+    """The driver's characteristic values with a maneuver's defaults (the driver is a design choice,
+    not part of the standard)."""
+    return [
+        V("preview_time", "s", preview_time, "driver preview time T_p (preview-point driver: distance "
+          "max(3 m, T_p v); tracking driver: error frequency ω = 1/T_p)", "R"),
+        V("driver_delay", "s", "0.05 s", "driver response delay τ", "R"),
+        V("line", "text", line, "the driver's line: the widest line through the gates within the lateral "
+          "acceleration the driver plans with, the least-curvature line above it (a skilled driver's), or "
+          "the smooth centreline through the lane centres", "R", ("least_curvature", "centreline")),
+        V("line_share", "1", 0.5, "share of the tires' lateral limit μ_y g the driver plans the line with", "R"),
+        V("line_reserve", "1", 0.2, "curvature the line may ask above the least peak curvature, for margin", "R"),
+        V("build_up_time", "s", "0.25 s", "time over which the line builds its curvature", "R"),
+        V("driver_limits", "text", limits, "the driver's lateral-acceleration and front-slip limits: the "
+          "tires' peak friction and slip angle, or none", "R", ("tires", "none")),
+        V("lead_time", "s", lead_time, "lead T_a of the tracking driver's feed-forward (0: the preview-point "
+          "driver)", "R")]
+
+
+# ISO 3888-1: the preview-point driver on the centreline; a short preview keeps its corner cutting
+# (≈ κ L²/2) inside the lane margins of ~0.2-0.3 m
+DLC_DRIVER = driver_values("0.45 s", "centreline", "none", "0 s")
+# ISO 3888-2: the tracking driver at the friction limit on the planned line (tuned on the library cars'
+# speed searches: the widest contiguous range of passed speeds, see the driver's manual page)
+OBSTACLE_DRIVER = driver_values("0.35 s", "least_curvature", "tires", "0.12 s")
 
 METRICS = [
     M("passed", "bool", "1 when every gate was passed (decisive run)"),
@@ -130,7 +191,7 @@ METRICS = [
 
 declare("double_lane_change", "ISO 3888-1:2018 (double lane change, track)",
         "ISO 3888-1 double lane change, closed loop at a held speed; gates passed, peaks, speed search",
-        [*COMMON,
+        [*COMMON, *DLC_DRIVER,
          V("offset_ref", "text", "right_edges", "reference lines of the 3.5 m lane offset", "R",
            ("right_edges", "centreline")),
          V("section_6", "bool", True, "include the second 15 m exit section (110-125 m)", "R")],
@@ -138,7 +199,7 @@ declare("double_lane_change", "ISO 3888-1:2018 (double lane change, track)",
 
 declare("obstacle_avoidance", "ISO 3888-2:2011 (obstacle avoidance, 'moose test')",
         "ISO 3888-2 obstacle avoidance, closed loop, coasting from section 1; gates passed, peaks, speed search",
-        [*COMMON, V("b5", "text", "at_least_3", "rule for the exit-lane width", "R",
+        [*COMMON, *OBSTACLE_DRIVER, V("b5", "text", "at_least_3", "rule for the exit-lane width", "R",
                     ("at_least_3", "flat_3", "capped_3"))],
         METRICS, run_search("3888-2"))
 
