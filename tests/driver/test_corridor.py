@@ -36,10 +36,12 @@ def test_iso3888_2_line_passes_the_standard_gate_check():
     # slope tan ψ, may lose (w/2) sin ψ tan ψ of the planned 0.05 m
     psi = float(np.max(np.abs(yaw)))
     assert min(res[g.name]["margin"] for g in track.gates) > 0.05 - 0.5 * w * np.sin(psi) * np.tan(psi)
-    # more curvature buys more margin; lane 1's own width bounds it: (b1 - w)/2 = (0.1 w + 0.25)/2
+    # more curvature buys more margin; lane 1's own width bounds its margin: (b1 - w)/2 = (0.1 w + 0.25)/2,
+    # lane 3's: (b3 - w)/2 = 0.5 m
     _, _, m1 = widest_line(gates, lf, lr, w, 1.2 * k, 4.0, -60.0, 100.0)
     _, _, m2 = widest_line(gates, lf, lr, w, 3.0 * k, 4.0, -60.0, 100.0)
-    assert 0.05 < m1 < m2 <= (0.1 * w + 0.25) / 2 + 1e-9
+    assert np.all(m1 >= 0.0) and m2.sum() > m1.sum()
+    assert m2[0] <= (0.1 * w + 0.25) / 2 + 1e-9 and m2[1] <= 0.5 + 1e-9
 
 
 def test_bad_line_options_name_the_field():

@@ -55,10 +55,10 @@ def test_no_pass_above_the_speed_the_least_curvature_line_allows():
 
 
 def test_esc_lets_the_van_pass_a_speed_it_fails_without():
-    # the light van is where the ESC acts at the limit (highest passed: 50 km/h on, 49 km/h off)
+    # the light van is where the ESC acts at the limit (highest passed in 1 km/h steps: 48 km/h on, 47 off)
     van = load_vehicle("light_van")
-    on = run("obstacle_avoidance", van, speed="50 km/h").metrics
-    off = run("obstacle_avoidance", van.with_changes({"brakes.esc_enabled": False}), speed="50 km/h").metrics
+    on = run("obstacle_avoidance", van, speed="48 km/h").metrics
+    off = run("obstacle_avoidance", van.with_changes({"brakes.esc_enabled": False}), speed="48 km/h").metrics
     assert on["passed"] == 1.0 and min(_margins(on)) > 0.0
     assert off["passed"] == 0.0
 

@@ -143,7 +143,7 @@ def test_gradeability_search_against_the_adhesion_limit(car, tire_mu):
 
 
 def test_obstacle_avoidance_passes_at_40(car):
-    """ISO 3888-2 with the declared driver (preview 0.45 s): the default car passes at 40 km/h, coasting
+    """ISO 3888-2 with the declared driver (it tracks its planned line): the default car passes at 40 km/h, coasting
     from the entry of section 1 (speed falls, no pedal: exit below entry)."""
     m = run("obstacle_avoidance", car, speed="40 km/h").metrics
     assert m["passed"] == 1.0

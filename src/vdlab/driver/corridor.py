@@ -86,11 +86,11 @@ def least_curvature_line(gates, cg_to_front: float, cg_to_rear: float, width: fl
 def widest_line(gates, cg_to_front: float, cg_to_rear: float, width: float, peak_curvature: float,
                 curvature_ramp: float, x_start: float, x_end: float, spacing: float = 0.5,
                 free_from: float | None = None, sideslip_gain: float = 0.0):
-    """The line that keeps the largest margin m from every gate boundary with |κ| ≤ ``peak_curvature``.
+    """The line that keeps the largest margins m_g from the gate boundaries with |κ| ≤ ``peak_curvature``.
 
-    The same programme with k fixed and m the first aim (min −W m + Σ|y''| h); arguments as
-    :func:`least_curvature_line`. Returns (x, y, m [m]); InputError when no line of that curvature
-    passes (m < 0 is allowed: it says by how much the gates are missed).
+    The same programme with k fixed and one margin per gate, their sum the first aim
+    (min −W k Σ m_g + Σ|y''| h); arguments as :func:`least_curvature_line`. Returns (x, y, margins [m],
+    one per gate, each ≥ 0); InputError when no line of that curvature passes every gate.
     """
     _check(cg_to_front, cg_to_rear, width, curvature_ramp, spacing, peak=peak_curvature)
     x, y, _, m = _solve(gates, cg_to_front, cg_to_rear, width, curvature_ramp, x_start, x_end, spacing, free_from,
@@ -120,9 +120,10 @@ def _solve(gates, lf, lr, w, ramp, x_start, x_end, h, free_from, margin, peak, b
     free = gates[0][0] if free_from is None else float(free_from)
     x = np.arange(x_start, x_end + 0.5 * h, h)
     n = x.size
-    # variables: y_0 .. y_{n-1}, k, m, a_1 .. a_{n-2} (a_i ≥ |y''_i|)
-    K, M, A0 = n, n + 1, n + 2
-    nv = n + 2 + (n - 2)
+    # variables: y_0 .. y_{n-1}, k, m_1 .. m_G (one margin per gate), a_1 .. a_{n-2} (a_i ≥ |y''_i|)
+    G = len(gates)
+    K, M, A0 = n, n + 1, n + 1 + G
+    nv = n + 1 + G + (n - 2)
     rows, cols, vals, rhs = [], [], [], []
 
     def add(coeffs, bound):
@@ -142,7 +143,7 @@ def _solve(gates, lf, lr, w, ramp, x_start, x_end, h, free_from, margin, peak, b
     for i in range(1, n - 2):  # |y''_{i+1} - y''_i| ≤ k h / ℓ_r (third difference: curvature build-up)
         for s in (1.0, -1.0):
             add([(i - 1, -s / h2), (i, 3 * s / h2), (i + 1, -3 * s / h2), (i + 2, s / h2), (K, -h / ramp)], 0.0)
-    for xs, xe, y_right, y_left in gates:  # every corner point inside the gate it is in, m from its edges
+    for gi, (xs, xe, y_right, y_left) in enumerate(gates):  # every corner inside its gate, m_g from the edges
         for a in (lf, -lr):
             for i in np.nonzero((x + a >= xs) & (x + a <= xe))[0]:
                 if i == 0 or i == n - 1:
@@ -150,8 +151,8 @@ def _solve(gates, lf, lr, w, ramp, x_start, x_end, h, free_from, margin, peak, b
                 # corner y_i + a (y'_i - b y''_i) ± w/2: small-angle body geometry, body yaw = course - β,
                 # β = b κ the steady-state sideslip at the CG
                 c = [(i, 1.0 + 2 * a * b / h2), (i + 1, a / (2 * h) - a * b / h2), (i - 1, -a / (2 * h) - a * b / h2)]
-                add(c + [(M, 1.0)], y_left - w / 2)
-                add([(j, -v) for j, v in c] + [(M, 1.0)], -(y_right + w / 2))
+                add(c + [(M + gi, 1.0)], y_left - w / 2)
+                add([(j, -v) for j, v in c] + [(M + gi, 1.0)], -(y_right + w / 2))
     A = coo_matrix((vals, (rows, cols)), shape=(len(rhs), nv)).tocsr()
     fixed = np.nonzero(x <= free)[0]  # straight on y = 0 before the free part, straight at the end
     eq_r = list(range(fixed.size)) + [fixed.size, fixed.size]
@@ -160,12 +161,14 @@ def _solve(gates, lf, lr, w, ramp, x_start, x_end, h, free_from, margin, peak, b
     A_eq = coo_matrix((eq_v, (eq_r, eq_c)), shape=(fixed.size + 1, nv)).tocsr()
     cost = np.zeros(nv)
     cost[A0:] = h
-    bounds = [(None, None)] * n + [(0, None), (None, None)] + [(0, None)] * (n - 2)
+    bounds = [(None, None)] * n + [(0, None)] + [(None, None)] * G + [(0, None)] * (n - 2)
     if peak is None:
         cost[K] = PEAK_WEIGHT
-        bounds[M] = (margin, margin)
+        bounds[M:M + G] = [(margin, margin)] * G
     else:
-        cost[M] = -PEAK_WEIGHT * peak  # m [m] against Σ|y''| h [rad]: the same ~30:1 weighting
+        # Σ m_g [m] against Σ|y''| h [rad]: the same ~30:1 weighting; each gate keeps the margin it can
+        cost[M:M + G] = -PEAK_WEIGHT * peak
+        bounds[M:M + G] = [(0, None)] * G  # no gate is given up for the others
         bounds[K] = (peak, peak)
     res = linprog(cost, A_ub=A, b_ub=np.array(rhs), A_eq=A_eq, b_eq=np.zeros(A_eq.shape[0]), bounds=bounds,
                   method="highs")
@@ -173,4 +176,4 @@ def _solve(gates, lf, lr, w, ramp, x_start, x_end, h, free_from, margin, peak, b
         what = f"margin {margin:g} m" if peak is None else f"curvature at most {peak:g} 1/m"
         raise InputError([Problem("gates", f"no line passes the gates with {what} for a body of width {w:g} m "
                                   f"({res.message})", None)])
-    return x, res.x[:n].copy(), float(res.x[K]), float(res.x[M])
+    return x, res.x[:n].copy(), float(res.x[K]), res.x[M:M + G].copy()
