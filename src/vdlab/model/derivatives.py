@@ -98,6 +98,15 @@ from vdlab.model.powertrain import DL_CENTRE_LOCK, DL_FRONT_LOCK, DL_FRONT_TORQU
     DL_REAR_LOCK, DL_REAR_TORQUE
 from vdlab.model.differentials import DIFF_N
 from vdlab.model.traction import TCS_COMMAND, TCS_N, TCS_REDUCTION, TCS_START, TCS_T0
+from vdlab.model.electric import ED_N, ED_FRONT_SHARE, ED_INITIAL_SOC, ED_ENERGY, ED_RATIO, EV_BATTERY_CURRENT, \
+    EV_BATTERY_LOSS, EV_BATTERY_POWER, EV_MOTOR_LOSS, EV_MOTOR_POWER, EV_MOTOR_SPEED, EV_MOTOR_TORQUE, EV_NOUT, \
+    EV_REGEN_TORQUE, EV_SOC_RATE, blend_regen, electric_driveline
+from vdlab.model.pack import P_ELECTRIC, P_ELECTRIC_DRIVE
+from vdlab.model.powertrain import axle_differentials
+from vdlab.model.state import X_STATE_OF_CHARGE
+from vdlab.sim.channels import CH_BATTERY_CURRENT, CH_BATTERY_ENERGY_USED, CH_BATTERY_LOSS_POWER, \
+    CH_BATTERY_POWER, CH_BRAKE_TORQUE_REQUEST, CH_ELECTRIC_POWER, CH_MOTOR_LOSS_POWER, CH_MOTOR_SPEED_FRONT, \
+    CH_MOTOR_TORQUE_FRONT, CH_REGEN_TORQUE_FRONT, CH_STATE_OF_CHARGE
 from vdlab.sim.inputs import IN_BRAKE, IN_CLUTCH, IN_GEAR, IN_ROAD_FRICTION, IN_STEERING_WHEEL, IN_THROTTLE, \
     IN_WIND_DIRECTION, IN_WIND_SPEED
 
@@ -146,7 +155,9 @@ W_LANES = W_THROTTLE + 1  # the four tires' lane block (tires.common.LANE_SIZE):
 W_AERO = W_LANES + LANE_SIZE  # side-force, yaw, roll and extra-drag coefficients times areas (aero, 4)
 W_ROAD_WIND = W_AERO + 4  # the road map's crosswind at the car, earth X, Y (2)
 W_TCS = W_ROAD_WIND + 2  # the traction control's state block (model.traction, TCS_N), set by the loop at its cycles
-N_WORK = W_TCS + TCS_N
+W_EV_REGEN = W_TCS + TCS_N  # the motors' regenerative braking torques at the wheels, front and rear (2)
+W_EV = W_EV_REGEN + 2  # the electric drive's output block (model.electric, EV_NOUT)
+N_WORK = W_EV + EV_NOUT
 
 
 @jit
@@ -471,6 +482,10 @@ def stage_actuators(x, P, tables, abs_mode, work, xdot):
         work[CH_ABS_FACTOR + i] = x[X_ABS + i]
     brake_torques(work[CH_BRAKE_PEDAL], absf, 2.0 * P[P_BRAKE_CAPACITY], 2.0 * P[P_BRAKE_CAPACITY + 2],
                   P[P_BRAKE_VALVE], P[P_VALVE_KNEE], P[P_VALVE_SLOPE], bcap)
+    if P[P_ELECTRIC] > 0.5:  # series blending: the motors take what they can of the pedal's request
+        work[CH_BRAKE_TORQUE_REQUEST] = bcap[0] + bcap[1] + bcap[2] + bcap[3]
+        blend_regen(x[X_OMEGA:X_OMEGA + 4], x[X_STATE_OF_CHARGE], P[P_ELECTRIC_DRIVE:P_ELECTRIC_DRIVE + ED_N], absf,
+                    bcap, work[W_EV_REGEN:W_EV_REGEN + 2])
     work[W_THROTTLE] = work[CH_THROTTLE]
     if P[P_ESC_ENABLED] > 0.5:
         stage_esc(P, work, absf, bcap)
@@ -524,6 +539,8 @@ def stage_actuators(x, P, tables, abs_mode, work, xdot):
         # I_w dω/dt = T_drive + (T_brake - Fx R_e + M_rr)
         xdot[X_OMEGA + i] = wheel_spin_acceleration(P[P_WHEEL_INERTIA + i], t_d, 0.0, 0.0, 0.0,
                                                     work[W_WTQ + i])
+    if P[P_ELECTRIC] > 0.5:
+        record_electric(x, P, work, xdot)
 
 
 @jit
@@ -600,6 +617,9 @@ def hold_against_drive(x, P, work, bcap, dl):
 def stage_driveline(x, P, tables, work, dl):
     """Engine, clutch, gearbox and differentials (:func:`vdlab.model.powertrain.driveline`) into ``dl``,
     with the wheels' other spin torques of ``work[W_WTQ:+4]``."""
+    if P[P_ELECTRIC] > 0.5:
+        electric_stage(x, P, work, dl)
+        return
     off = int(P[P_GEAR_OFFSET])
     n = int(P[P_GEAR_COUNT])
     driveline(x[X_ENGINE_SPEED], work[W_WSPD:W_WSPD + 4], work[W_WTQ:W_WTQ + 4], work[W_WIN:W_WIN + 4],
@@ -610,6 +630,54 @@ def stage_driveline(x, P, tables, work, dl):
               tables[off:off + n], tables[off + n:off + 2 * n], P[P_REVERSE_RATIO], P[P_FINAL_DRIVE],
               P[P_FRONT_SHARE], P[P_CLUTCH_CAPACITY], CLUTCH_LOCK_TIME,
               P[P_DIFFERENTIALS:P_DIFFERENTIALS + DIFF_N], dl)
+
+
+@jit
+def electric_stage(x, P, work, dl):
+    """Motors, reduction and battery (:func:`vdlab.model.electric.electric_driveline`) into ``work[W_EV:]``;
+    the axle torques through the differentials into ``dl``, no engine or clutch torque."""
+    wspd = work[W_WSPD:W_WSPD + 4]
+    t_front, t_rear = electric_driveline(wspd, work[W_THROTTLE], work[CH_GEAR], x[X_STATE_OF_CHARGE],
+                                         P[P_ELECTRIC_DRIVE:P_ELECTRIC_DRIVE + ED_N],
+                                         work[W_EV_REGEN:W_EV_REGEN + 2], work[W_EV:W_EV + EV_NOUT])
+    for k in range(DL_NOUT):
+        dl[k] = 0.0
+    dl[DL_FRONT_TORQUE], dl[DL_REAR_TORQUE] = t_front, t_rear  # into each axle's differential (open)
+    dl[DL_OUTPUT_TORQUE] = t_front + t_rear
+    axle_differentials(t_front, t_rear, wspd, dl)
+
+
+@jit
+def record_electric(x, P, work, xdot):
+    """The electric drive's channels and the state of charge's rate. The engine-speed state follows the
+    share-weighted motor speed (the closed-loop driver's feedforward reads the envelope there): its rate is
+    the motor's acceleration plus a first-order pull towards it (time constant CLUTCH_LOCK_TIME); the
+    engine channels stay zero."""
+    ev = work[W_EV:W_EV + EV_NOUT]
+    E = P[P_ELECTRIC_DRIVE:P_ELECTRIC_DRIVE + ED_N]
+    for a in range(2):
+        work[CH_MOTOR_TORQUE_FRONT + a] = ev[EV_MOTOR_TORQUE + a]
+        work[CH_MOTOR_SPEED_FRONT + a] = ev[EV_MOTOR_SPEED + a]
+        work[CH_REGEN_TORQUE_FRONT + a] = ev[EV_REGEN_TORQUE + a]
+    work[CH_ELECTRIC_POWER] = ev[EV_MOTOR_POWER]
+    work[CH_MOTOR_LOSS_POWER] = ev[EV_MOTOR_LOSS]
+    work[CH_BATTERY_POWER] = ev[EV_BATTERY_POWER]
+    work[CH_BATTERY_LOSS_POWER] = ev[EV_BATTERY_LOSS]
+    work[CH_BATTERY_CURRENT] = ev[EV_BATTERY_CURRENT]
+    soc = x[X_STATE_OF_CHARGE]
+    work[CH_STATE_OF_CHARGE] = soc
+    work[CH_BATTERY_ENERGY_USED] = (E[ED_INITIAL_SOC] - soc) * E[ED_ENERGY]
+    xdot[X_STATE_OF_CHARGE] = ev[EV_SOC_RATE]
+    s = E[ED_FRONT_SHARE]
+    k = (0.5 * s, 0.5 * s, 0.5 * (1.0 - s), 0.5 * (1.0 - s))
+    w_m, a_m = 0.0, 0.0
+    for i in range(4):
+        w_m += E[ED_RATIO] * k[i] * x[X_OMEGA + i]
+        a_m += E[ED_RATIO] * k[i] * xdot[X_OMEGA + i]
+    xdot[X_ENGINE_SPEED] = a_m + (w_m - x[X_ENGINE_SPEED]) / CLUTCH_LOCK_TIME
+    work[CH_ENGINE_SPEED] = 0.0
+    work[CH_ENGINE_TORQUE] = 0.0
+    work[CH_CLUTCH_TORQUE] = 0.0
 
 
 @jit
@@ -703,3 +771,5 @@ def rhs(t, x, u_in, P, tire_model, tire_p, tables, road, abs_mode, work, xdot):
     # driver states: at rest here; the run loop's driver stage sets their rates when a driver runs
     xdot[X_DRIVER_STEER] = 0.0
     xdot[X_DRIVER_SPEED] = 0.0
+    if P[P_ELECTRIC] < 0.5:
+        xdot[X_STATE_OF_CHARGE] = 0.0

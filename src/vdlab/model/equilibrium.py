@@ -36,6 +36,9 @@ import numpy as np
 from vdlab.model.contact import RC_N, RC_NX, RC_NY, RC_NZ, RC_Z, pack_road, road_contact
 from vdlab.model.derivatives import W_DT, W_OMEGA_EPS, W_RE, new_work, rhs
 from vdlab.model.pack import P_BRAKE_CAPACITY, P_FRONT_SHARE, P_IDLE_SPEED, P_STATIC_LOAD, P_WHEEL_INERTIA
+from vdlab.model.electric import ED_INITIAL_SOC
+from vdlab.model.pack import P_ELECTRIC_DRIVE
+from vdlab.model.state import X_STATE_OF_CHARGE
 from vdlab.model.state import (N_STATE, X_ABS, X_DRIVER_SPEED, X_DRIVER_STEER, X_R, X_X, X_Y, X_ENGINE_SPEED, X_OMEGA, X_P, X_PITCH, X_Q, X_ROLL,
                                X_TIRE_U, X_TIRE_V, X_U, X_V, X_W, X_YAW, X_Z, X_ZU, X_ZU_DOT)
 from vdlab.model.tires.common import OUT_RE, TIRE_NOUT
@@ -163,6 +166,7 @@ def initial_state(model, initial_speed: float = 0.0, initial_gear: int = 0, inpu
         x[X_OMEGA + i] = v0 / out[OUT_RE]  # free rolling ω = v / R_e
     x[X_ABS:X_ABS + 4] = 1.0
     x[X_ENGINE_SPEED] = P[P_IDLE_SPEED]
+    x[X_STATE_OF_CHARGE] = P[P_ELECTRIC_DRIVE + ED_INITIAL_SOC]  # 0 without an electric drive
     _match_engine(model, x, initial_gear, u_in)
     rolling = abs(v0) > 0.5
     free_engine = _engaged_ratio(model, initial_gear, u_in) == 0.0

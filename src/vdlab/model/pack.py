@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vdlab.model.electric import ED_N
 from vdlab.model.powertrain import ENGINE_CURVE_SIZE, pack_full_load_curve
 from vdlab.model.state import N_WHEELS, WHEELS
 from vdlab.model.tires.common import OUT_KXK, OUT_KYA, OUT_MUX, OUT_MUY, OUT_SIGMA_X, OUT_SIGMA_Y, \
@@ -167,6 +168,9 @@ _LAYOUT = (
     ("tcs_brake_gain", 1, "1/s", "TCS integral gain of the brake pressure"),
     ("tcs_max_pressure", 1, "1", "largest TCS pressure at a wheel, fraction of full-pedal pressure"),
     ("tcs_actuator_time", 1, "s", "time constant of the TCS requests' first-order lag"),
+    ("electric", 1, "-", "1 = electric drive (model.electric) instead of engine and gearbox"),
+    ("electric_drive", ED_N, "-", "electric-drive block: motor envelope and losses, reduction, battery, regeneration "
+     "(model.electric ED_* layout)"),
 )
 
 
@@ -321,6 +325,32 @@ def _pack_side_aero(res, L, a_s, h_s, put, tables) -> None:
         list(np.asarray(res.roll_moment_coefficients) * area * L) + list(extra * area)
 
 
+def _pack_electric(ed, der, P, put, tables) -> None:
+    """An electric drive (:mod:`vdlab.model.electric`) in place of engine and gearbox: its block, a single
+    gear of the reduction ratio for the code that reads gears (reverse: the motor turns backwards), the
+    torque envelope in the engine-curve slots for the closed-loop driver's feedforward, and each rotor's
+    inertia reflected onto its axle's wheels, i² I_r / 2 each."""
+    from vdlab.model.electric import motor_shares, pack_electric_drive, pack_envelope_curve
+
+    shares = motor_shares(ed)
+    radius = der.effective_radius_front if shares[0] > 0 else der.effective_radius_rear
+    put("electric", 1.0)
+    P[P_ELECTRIC_DRIVE:P_ELECTRIC_DRIVE + ED_N] = pack_electric_drive(ed, radius)  # noqa: F821 (generated)
+    P[P_ENGINE_FULL:P_ENGINE_FULL + ENGINE_CURVE_SIZE] = pack_envelope_curve(ed)  # noqa: F821
+    put("engine_curve_speed_min", 0.0)
+    put("engine_curve_speed_max", ed.max_speed)
+    put("engine_max_speed", ed.max_speed)
+    put("gear_count", 1)
+    put("gear_offset", len(tables))
+    tables += [ed.reduction_ratio, ed.reduction_efficiency]
+    put("reverse_ratio", ed.reduction_ratio)
+    put("final_drive", 1.0)
+    put("front_share", shares[0])
+    for w in range(N_WHEELS):
+        if shares[0 if w < 2 else 1] > 0:
+            P[P_WHEEL_INERTIA + w] += 0.5 * ed.reduction_ratio ** 2 * ed.rotor_inertia  # noqa: F821
+
+
 def pack_vehicle(vehicle) -> VehicleModel:
     """Pack a validated :class:`vdlab.Vehicle` into a :class:`VehicleModel`."""
     from vdlab.model.contact import flat_road
@@ -458,26 +488,29 @@ def pack_vehicle(vehicle) -> VehicleModel:
     put("rolling_fv", res.rolling_resistance_fv)
     put("axle_x_front", a_s)
     put("axle_x_rear", a_s - L)
-    P[P_ENGINE_FULL:P_ENGINE_FULL + ENGINE_CURVE_SIZE] = pack_full_load_curve(d.engine)  # noqa: F821
-    P[P_ENGINE_DRAG:P_ENGINE_DRAG + 2] = drag_line(d.engine)  # noqa: F821
-    put("idle_speed", d.engine.idle_speed)
-    put("engine_max_speed", d.engine.max_speed)
-    tr = d.transmission
-    put("engine_inertia", d.engine.inertia)
-    put("gearbox_inertia", tr.gearbox_inertia)
-    put("engine_curve_speed_min", d.engine.torque_curve_speed[0])
-    put("engine_curve_speed_max", d.engine.torque_curve_speed[-1])
-    put("gear_count", len(tr.gear_ratios))
-    put("gear_offset", len(tables))
-    tables += list(tr.gear_ratios) + list(tr.efficiencies)
-    put("reverse_ratio", tr.reverse_ratio)
-    put("final_drive", tr.final_drive_ratio)
-    put("front_share", front_torque_share(tr.drive, tr.torque_split_front))
-    extra = np.zeros(N_WHEELS)
-    driveline_wheel_inertia(DRIVE_CODES[tr.drive], tr.driveshaft_inertia, extra)
-    for w in range(N_WHEELS):
-        P[P_WHEEL_INERTIA + w] += extra[w]  # noqa: F821 (generated)
-    put("clutch_capacity", tr.clutch_capacity)
+    if d.electric_drive is not None:
+        _pack_electric(d.electric_drive, der, P, put, tables)
+    else:
+        P[P_ENGINE_FULL:P_ENGINE_FULL + ENGINE_CURVE_SIZE] = pack_full_load_curve(d.engine)  # noqa: F821
+        P[P_ENGINE_DRAG:P_ENGINE_DRAG + 2] = drag_line(d.engine)  # noqa: F821
+        put("idle_speed", d.engine.idle_speed)
+        put("engine_max_speed", d.engine.max_speed)
+        tr = d.transmission
+        put("engine_inertia", d.engine.inertia)
+        put("gearbox_inertia", tr.gearbox_inertia)
+        put("engine_curve_speed_min", d.engine.torque_curve_speed[0])
+        put("engine_curve_speed_max", d.engine.torque_curve_speed[-1])
+        put("gear_count", len(tr.gear_ratios))
+        put("gear_offset", len(tables))
+        tables += list(tr.gear_ratios) + list(tr.efficiencies)
+        put("reverse_ratio", tr.reverse_ratio)
+        put("final_drive", tr.final_drive_ratio)
+        put("front_share", front_torque_share(tr.drive, tr.torque_split_front))
+        extra = np.zeros(N_WHEELS)
+        driveline_wheel_inertia(DRIVE_CODES[tr.drive], tr.driveshaft_inertia, extra)
+        for w in range(N_WHEELS):
+            P[P_WHEEL_INERTIA + w] += extra[w]  # noqa: F821 (generated)
+        put("clutch_capacity", tr.clutch_capacity)
     br = d.brakes
     for w in range(N_WHEELS):
         put("brake_capacity", (br.max_torque_front if w < 2 else br.max_torque_rear) / 2.0, w)
@@ -513,7 +546,8 @@ def pack_vehicle(vehicle) -> VehicleModel:
     put("esc_full_reduction_error", br.esc_full_reduction_error)
     put("rollover_angle", np.radians(60.0))
     put("lift_off_time", 0.5)
-    P[P_DIFFERENTIALS:P_DIFFERENTIALS + DIFF_N] = pack_differentials(tr)  # noqa: F821 (generated)
+    if d.transmission is not None:  # an electric drive's axles have open differentials (a zero block)
+        P[P_DIFFERENTIALS:P_DIFFERENTIALS + DIFF_N] = pack_differentials(d.transmission)  # noqa: F821 (generated)
     for name in ("enabled", "cycle_time", "slip_target", "slip_band", "min_speed", "engine_gain",
                  "engine_proportional_gain", "brake_gain", "max_pressure", "actuator_time"):
         put("tcs_" + name, float(getattr(br, "tcs_" + name)))

@@ -400,3 +400,14 @@ def rotating_mass_factor(mass, wheel_radius, engine_inertia, gearbox_inertia, to
     return 1.0 + (wheel_spin_inertia_total
                   + efficiency * total_ratio * total_ratio * (engine_inertia + gearbox_inertia)) \
         / (mass * wheel_radius * wheel_radius)
+
+
+@jit
+def axle_differentials(front_axle_torque, rear_axle_torque, wheel_speeds, out):
+    """Each wheel's drive torque [N m] from the torques of the front and rear axles [N m] into
+    ``out[DL_WHEEL_TORQUE_FL:+4]``: open differentials, half of the axle's torque on each wheel
+    whatever the wheel speeds [rad/s] (a differential with locking reads them)."""
+    out[DL_WHEEL_TORQUE_FL] = 0.5 * front_axle_torque
+    out[DL_WHEEL_TORQUE_FR] = 0.5 * front_axle_torque
+    out[DL_WHEEL_TORQUE_RL] = 0.5 * rear_axle_torque
+    out[DL_WHEEL_TORQUE_RR] = 0.5 * rear_axle_torque

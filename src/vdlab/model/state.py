@@ -16,10 +16,11 @@ Layout (all SI, ISO 8855 axes; wheel order FL, FR, RL, RR)::
     X_ABS + w              ABS brake-pressure factor of each wheel [-] (1 = full pressure)
     X_DRIVER_STEER         closed-loop driver: steering-wheel angle δ of the preview model [rad]
     X_DRIVER_SPEED         closed-loop driver: integral action of the speed loop [m/s²]
+    X_STATE_OF_CHARGE      battery state of charge of an electric drive [-] (0 without one)
 
 14 mechanical degrees of freedom (6 sprung, 4 unsprung vertical, 4 wheel spins)
 plus 8 tire transient states, the engine speed, 4 ABS factors and 2 driver
-states (their rates are zero when no closed-loop driver runs).
+states (their rates are zero when no closed-loop driver runs) and the battery's state of charge.
 Python and the compiled kernels share these constants; nothing indexes the
 state with a bare number.
 """
@@ -53,14 +54,16 @@ X_ENGINE_SPEED = 32
 X_ABS = 33  # + wheel
 X_DRIVER_STEER = 37
 X_DRIVER_SPEED = 38
-N_STATE = 39
+X_STATE_OF_CHARGE = 39
+N_STATE = 40
 
 _SCALAR = ("x", "y", "z", "roll", "pitch", "yaw", "u", "v", "w", "p", "q", "r")
 _PER_WHEEL = ("zu", "zu_dot", "omega", "tire_u", "tire_v")
 STATE_UNITS = {"x": "m", "y": "m", "z": "m", "roll": "rad", "pitch": "rad", "yaw": "rad", "u": "m/s",
                "v": "m/s", "w": "m/s", "p": "rad/s", "q": "rad/s", "r": "rad/s", "zu": "m",
                "zu_dot": "m/s", "omega": "rad/s", "tire_u": "m", "tire_v": "m", "engine_speed": "rad/s",
-               "abs": "1", "driver_steering_wheel": "rad", "driver_speed_integral": "m/s^2"}
+               "abs": "1", "driver_steering_wheel": "rad", "driver_speed_integral": "m/s^2",
+               "state_of_charge": "1"}
 
 
 def _names() -> tuple[str, ...]:
@@ -70,6 +73,7 @@ def _names() -> tuple[str, ...]:
     names.append("engine_speed")
     names += [f"abs_{w}" for w in WHEELS]
     names += ["driver_steering_wheel", "driver_speed_integral"]
+    names.append("state_of_charge")
     return tuple(names)
 
 

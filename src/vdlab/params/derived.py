@@ -148,12 +148,19 @@ def derive(vehicle) -> Derived:
     anti_dive = susp_f.longitudinal_bar_height / susp_f.longitudinal_bar_length * L / g.cg_height
     anti_squat = susp_r.longitudinal_bar_height / susp_r.longitudinal_bar_length * L / g.cg_height
     e = d.engine
-    curve = full_load_curve(e)
-    fine = np.linspace(e.torque_curve_speed[0], e.torque_curve_speed[-1], 2001)
-    tq = curve(fine)
-    power = fine * tq  # P = T ω on the model's full-load curve
-    overshoot, deviation, deviation_speed = _curve_deviations(e, curve)
-    drag = drag_line(e)
+    if e is None:  # an electric drive: peak torque from standstill to the base speed P_max / T_max
+        ed = d.electric_drive
+        fine, tq = np.array([ed.peak_power / ed.peak_torque]), np.array([ed.peak_torque])
+        power = np.array([ed.peak_power])
+        overshoot, deviation, deviation_speed = 0.0, 0.0, 0.0
+        drag = np.zeros(2)
+    else:
+        curve = full_load_curve(e)
+        fine = np.linspace(e.torque_curve_speed[0], e.torque_curve_speed[-1], 2001)
+        tq = curve(fine)
+        power = fine * tq  # P = T ω on the model's full-load curve
+        overshoot, deviation, deviation_speed = _curve_deviations(e, curve)
+        drag = drag_line(e)
     return Derived(
         static_axle_load_front=fz_front, static_axle_load_rear=fz_rear, static_wheel_loads=wheels,
         weight_distribution_front=g.cg_to_rear_axle / L, sprung_mass=ms, sprung_cg_to_front_axle=a_s,

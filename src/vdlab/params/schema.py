@@ -698,6 +698,79 @@ class Resistances(Section):
         return self
 
 
+class ElectricDrive(Section):
+    """Electric motor(s), single-speed reduction, battery and regenerative braking (instead of an engine and
+    a gearbox; :mod:`vdlab.model.electric`)."""
+
+    layout: choice("Driven axles: 'front' or 'rear' (one motor), 'dual' (one motor per axle)",
+                   ("front", "rear", "dual"))
+    peak_power: quantity("W", "Peak (rated) mechanical power of the drive, all motors together, P_max: the "
+                         "constant-power part of the envelope", typical=(40e3, 400e3), gt=0, symbol="P_max")
+    peak_torque: quantity("N*m", "Peak torque at the motor shaft, all motors together, T_max: the constant-torque "
+                          "part of the envelope up to the base speed P_max / T_max", typical=(150, 700), gt=0,
+                          symbol="T_max")
+    max_speed: quantity("rad/s", "Largest motor speed (the torque fades to zero over the last 2 %)",
+                        typical=(900, 2100), gt=0)
+    front_power_share: quantity("1", "Share of the power and torque of the front motor (layout 'dual')",
+                                default=0.5, gt=0, lt=1)
+    reduction_ratio: quantity("1", "Single-speed reduction ratio, motor speed / wheel speed, i", typical=(7, 12),
+                              gt=1, symbol="i")
+    reduction_efficiency: quantity("1", "Efficiency of the reduction gear and differential", default=0.97,
+                                   typical=(0.94, 0.99), gt=0, le=1)
+    rotor_inertia: quantity("kg*m^2", "Spin inertia of one rotor (the reduction's input side)", default=0.04,
+                            typical=(0.01, 0.15), ge=0)
+    efficiency_model: choice("Motor losses: 'constant' (one efficiency) or 'losses' (copper k_c T², iron "
+                             "k_i ω, windage k_w ω³; Larminie & Lowry, Electric Vehicle Technology Explained, "
+                             "ch. 7)", ("constant", "losses"), default="constant")
+    motor_efficiency: quantity("1", "Constant efficiency of motor and inverter, motoring and generating",
+                               default=0.92, typical=(0.85, 0.97), gt=0, le=1)
+    copper_loss_coefficient: quantity("W/(N*m)^2", "Copper loss per torque squared, k_c (losses model, all "
+                                      "motors together)", default=0.0, typical=(0.02, 0.3), ge=0, symbol="k_c")
+    iron_loss_coefficient: quantity("W/(rad/s)", "Iron loss per motor speed, k_i (losses model)", default=0.0,
+                                    typical=(0.1, 2.0), ge=0, symbol="k_i")
+    windage_loss_coefficient: quantity("W/(rad/s)^3", "Friction and windage loss per motor speed cubed, k_w "
+                                       "(losses model)", default=0.0, typical=(1e-7, 3e-6), ge=0, symbol="k_w")
+    battery_energy: quantity("J", "Usable energy content of the battery, E (e.g. '52 kWh')",
+                             typical=(60e6, 400e6), gt=0, symbol="E")
+    initial_state_of_charge: quantity("1", "State of charge at the start of a run, SOC0", default=0.9, ge=0,
+                                      le=1, symbol="SOC0")
+    open_circuit_voltage_empty: quantity("V", "Open-circuit voltage at SOC = 0", typical=(250, 750), gt=0)
+    open_circuit_voltage_full: quantity("V", "Open-circuit voltage at SOC = 1 (linear in between)",
+                                        typical=(300, 850), gt=0)
+    internal_resistance: quantity("ohm", "Internal resistance of the battery pack, R_i", typical=(0.03, 0.3),
+                                  ge=0, symbol="R_i")
+    max_discharge_power: quantity("W", "Largest power the battery delivers at its terminals",
+                                  typical=(50e3, 450e3), gt=0)
+    max_charge_power: quantity("W", "Largest power the battery accepts at its terminals (limits regeneration)",
+                               typical=(20e3, 250e3), ge=0)
+    regen_fade_speed: quantity("m/s", "Vehicle speed below which the regenerative torque fades linearly to zero "
+                               "(the friction brakes take over)", default=2.0, typical=(1.0, 5.0), gt=0)
+    regen_max_state_of_charge: quantity("1", "State of charge above which the battery takes no regeneration",
+                                        default=0.95, gt=0, le=1)
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        problems = []
+        base = self.peak_power / self.peak_torque
+        if base >= self.max_speed:
+            problems.append(f"peak_power / peak_torque = {base:.1f} rad/s (the base speed) is not below "
+                            f"max_speed = {self.max_speed:.1f} rad/s")
+        if self.open_circuit_voltage_full < self.open_circuit_voltage_empty:
+            problems.append(f"open_circuit_voltage_full = {self.open_circuit_voltage_full} V is below "
+                            f"open_circuit_voltage_empty = {self.open_circuit_voltage_empty} V")
+        # the most a source V with internal resistance R delivers is V²/(4R) (matched load)
+        if self.internal_resistance > 0:
+            p_max = self.open_circuit_voltage_empty ** 2 / (4 * self.internal_resistance)
+            if self.max_discharge_power >= p_max:
+                problems.append(f"max_discharge_power = {self.max_discharge_power:.0f} W is not below V²/(4 R_i) "
+                                f"= {p_max:.0f} W, the most the empty battery can deliver")
+        if self.efficiency_model == "losses" and self.copper_loss_coefficient <= 0:
+            problems.append("efficiency_model = 'losses' needs copper_loss_coefficient > 0")
+        if problems:
+            raise ValueError("\n".join(problems))  # one problem a line
+        return self
+
+
 class VehicleData(Section):
     """Every parameter of one vehicle, validated and in SI."""
 
@@ -706,14 +779,31 @@ class VehicleData(Section):
     suspension: Suspension
     tire: Tire
     steering: Steering
-    engine: Engine
-    transmission: Transmission
+    engine: Engine | None = None
+    transmission: Transmission | None = None
     brakes: Brakes
     resistances: Resistances
+    electric_drive: ElectricDrive | None = None
+
+    @model_validator(mode="after")
+    def _one_drive(self):
+        # a vehicle is driven either by an engine through a gearbox or by the electric drive
+        if self.electric_drive is not None:
+            given = [name for name in ("engine", "transmission") if getattr(self, name) is not None]
+            if given:
+                raise ValueError(f"{' and '.join(given)} given with electric_drive: a vehicle has either "
+                                 "[engine] and [transmission] or [electric_drive]")
+        else:
+            missing = [name for name in ("engine", "transmission") if getattr(self, name) is None]
+            if missing:
+                raise ValueError(f"{' and '.join(missing)} missing: a vehicle needs [engine] and [transmission], "
+                                 "or [electric_drive] instead")
+        return self
 
 
 GROUPS = ("info", "general", "suspension", "tire", "steering", "engine", "transmission", "brakes",
           "resistances")
+OPTIONAL_GROUPS = ("electric_drive",)  # sections a vehicle file gives only when it has them
 
 
 @dataclass(frozen=True)

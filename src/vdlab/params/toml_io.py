@@ -27,7 +27,7 @@ def _comment(path: str) -> str | None:
 def dumps_vehicle(data: dict, comments: bool = True) -> str:
     """TOML text of a vehicle's plain SI dict (see ``Vehicle.to_dict``)."""
     lines = ["# vdlab vehicle file. Values are SI unless a string gives a unit (\"90 km/h\", \"2.5 deg\")."]
-    for group in schema.GROUPS:
+    for group in schema.GROUPS + schema.OPTIONAL_GROUPS:
         section = data.get(group, {})
         subsections = {k: v for k, v in section.items() if isinstance(v, dict)}
         scalars = {k: v for k, v in section.items() if not isinstance(v, dict)}

@@ -74,7 +74,7 @@ class Vehicle:
         return self.data.info.name
 
     def __getattr__(self, item):  # vehicle.general, vehicle.tire, ...
-        if item in schema.GROUPS:
+        if item in schema.GROUPS + schema.OPTIONAL_GROUPS:
             return getattr(self.data, item)
         raise AttributeError(item)
 
@@ -162,9 +162,11 @@ class Vehicle:
         return hash(self.name)
 
     def __repr__(self) -> str:
+        from vdlab.params.drivetrain import drive_layout
+
         d = self.data
         return (f"Vehicle({self.name!r}, {d.info.vehicle_class}, {d.general.mass:.0f} kg, "
-                f"{d.transmission.drive}-wheel drive)")
+                f"{drive_layout(self)}-wheel drive)")
 
 
 def _comparable(v: Vehicle) -> dict:

@@ -131,6 +131,28 @@ _SCALARS = (
      "(ω R - v) / max(|v|, v_min) (held over its cycle)", "loop"),
     ("tcs_torque_reduction", "1", "control", "Traction control's engine torque reduction (after its lag): the "
      "throttle is scaled by 1 minus the larger of it and the ESC's", "actuators"),
+    # the electric drive (model.electric); zero for a vehicle with an engine
+    ("motor_torque_front", "N*m", "electric", "Torque of the front motor at its shaft (negative regenerating)",
+     "actuators"),
+    ("motor_torque_rear", "N*m", "electric", "Torque of the rear motor at its shaft (negative regenerating)",
+     "actuators"),
+    ("motor_speed_front", "rad/s", "electric", "Speed of the front motor, reduction ratio times the axle's mean "
+     "wheel speed", "actuators"),
+    ("motor_speed_rear", "rad/s", "electric", "Speed of the rear motor", "actuators"),
+    ("regen_torque_front", "N*m", "electric", "Braking torque the front motor takes at the wheels of its axle "
+     "(regenerative part of the brake request; the friction part is brake_torque)", "actuators"),
+    ("regen_torque_rear", "N*m", "electric", "Braking torque the rear motor takes at the wheels of its axle",
+     "actuators"),
+    ("brake_torque_request", "N*m", "electric", "Braking torque the brake pedal asks of all four wheels, "
+     "friction and regenerative together", "actuators"),
+    ("electric_power", "W", "electric", "Electrical power of the motors (negative regenerating)", "actuators"),
+    ("motor_loss_power", "W", "electric", "Losses of the motors and inverters", "actuators"),
+    ("battery_power", "W", "electric", "Battery power at its terminals (positive discharging)", "actuators"),
+    ("battery_loss_power", "W", "electric", "Joule loss in the battery's internal resistance", "actuators"),
+    ("battery_current", "A", "electric", "Battery current (positive discharging)", "actuators"),
+    ("state_of_charge", "1", "electric", "Battery state of charge (share of its energy content)", "actuators"),
+    ("battery_energy_used", "J", "electric", "Chemical energy taken from the battery since the start, "
+     "(SOC0 - SOC) E (negative after a net recovery)", "actuators"),
 )
 
 _PER_WHEEL = (

@@ -81,7 +81,9 @@ def _vehicle(vehicle):
 
 def gear_range(vehicle) -> tuple[int, int]:
     """Lowest and highest gear of a vehicle: -1 (reverse) .. number of forward gears."""
-    return -1, len(vehicle.data.transmission.gear_ratios)
+    from vdlab.params.drivetrain import gear_ratios
+
+    return -1, len(gear_ratios(vehicle))
 
 
 def choose_gear(vehicle, speed: float) -> int:
@@ -90,12 +92,13 @@ def choose_gear(vehicle, speed: float) -> int:
     rolling radius R_e, as the model rolls)."""
     from vdlab.analysis.performance import wheel_radius
 
-    tr = vehicle.data.transmission
+    from vdlab.params.drivetrain import final_drive_ratio, gear_ratios, max_shaft_speed
+
     radius = wheel_radius(vehicle)
     best = 1
-    for gear, ratio in enumerate(tr.gear_ratios, start=1):
-        omega = speed / radius * ratio * tr.final_drive_ratio
-        if AUTO_GEAR_ENGINE_SPEED <= omega <= vehicle.data.engine.max_speed:
+    for gear, ratio in enumerate(gear_ratios(vehicle), start=1):
+        omega = speed / radius * ratio * final_drive_ratio(vehicle)
+        if AUTO_GEAR_ENGINE_SPEED <= omega <= max_shaft_speed(vehicle):
             best = gear
     return best
 

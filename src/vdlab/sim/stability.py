@@ -207,7 +207,7 @@ def range_warnings(result, vehicle) -> list[str]:
     def column(name):  # the recorded values of one channel, without building the DataFrame
         return result.data[:, result._index(name)]
 
-    if "engine_speed" in result.names and len(result):
+    if "engine_speed" in result.names and len(result) and eng is not None:
         w = column("engine_speed")
         if w.max() > 1.1 * eng.max_speed:
             warnings.append(f"the engine reached {w.max() * rpm:.0f} rpm, beyond its limit of "
