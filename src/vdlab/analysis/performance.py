@@ -21,6 +21,12 @@ T(ω) the engine's full-load torque, f = f0 + fv v², θ the road angle.
     F_t = \\frac{T(\\omega_e)\\,i_k i_0 \\eta_k}{r},\\quad \\omega_e = \\frac{v\\,i_k i_0}{r},\\qquad
     R = m g (f\\cos\\theta + \\sin\\theta) + \\tfrac12\\rho C_x A_f v^2
 
+An electric drive (``[electric_drive]``) has one gear, its reduction ``i`` (``i_0 = 1``, ``η`` the
+reduction's efficiency), and its envelope T(ω) = min(T_max, P_max/ω) from standstill to its largest speed
+(Ehsani, *Modern Electric, Hybrid Electric and Fuel Cell Vehicles*, §4.1), faded over the last 2 % as the
+model does (:func:`vdlab.model.electric.motor_torque_limit`); no clutch slips at the launch, and the
+rotor adds ``i² I_r`` per motor to the mass factor.
+
 The full-load torque is the model's curve by default (``torque="curve"``: the
 table's monotone cubic interpolant, :func:`vdlab.params.derived.full_load_curve`,
 which the compiled model evaluates too), or the table read as straight lines
@@ -38,7 +44,9 @@ from vdlab.analysis import check_array, check_choice, check_positive
 from vdlab.analysis.aero import drag_force
 from vdlab.analysis.resistance import rolling_resistance_coefficient
 from vdlab.errors import InputError, Problem
+from vdlab.model.electric import motor_torque_limit
 from vdlab.params.derived import G, full_load_curve
+from vdlab.params.drivetrain import drive_layout, final_drive_ratio, gear_ratios
 
 __all__ = [
     "EngineCurves", "PerformanceDiagram", "MaxSpeed", "GradeLimit", "AccelerationRun",
@@ -140,7 +148,7 @@ class AccelerationRun:
 
 
 def _driven_axles(vehicle) -> tuple[str, ...]:
-    drive = vehicle.data.transmission.drive
+    drive = drive_layout(vehicle)
     return ("front", "rear") if drive == "all" else (drive,)
 
 
@@ -155,6 +163,8 @@ def wheel_radius(vehicle) -> float:
 def engine_speed_range(vehicle) -> tuple[float, float]:
     """Engine speeds [rad/s] where the full-load curve is used: table start to min(table end, rev limit)."""
     e = vehicle.data.engine
+    if e is None:  # an electric drive: from standstill to the motor's largest speed
+        return 0.0, float(vehicle.data.electric_drive.max_speed)
     return float(e.torque_curve_speed[0]), float(min(e.torque_curve_speed[-1], e.max_speed))
 
 
@@ -167,7 +177,11 @@ def engine_torque(vehicle, engine_speed, torque: str = "curve") -> np.ndarray:
     check_choice("torque", torque, TORQUE_SOURCES)
     w = check_array("engine_speed", engine_speed)
     e = vehicle.data.engine
-    if torque == "curve":
+    if e is None:  # the motor's envelope, the model's own kernel (constant torque, then constant power)
+        ed = vehicle.data.electric_drive
+        t = np.array([motor_torque_limit(x, ed.peak_torque, ed.peak_power, ed.max_speed) for x in w.ravel()])
+        t = t.reshape(w.shape)
+    elif torque == "curve":
         t = full_load_curve(e)(w)  # PCHIP of the table (Fritsch & Carlson 1980), as the model
     else:
         t = np.interp(w, e.torque_curve_speed, e.torque_curve_torque)
@@ -182,22 +196,32 @@ def engine_curves(vehicle, points: int = 300, torque: str = "curve") -> EngineCu
     t = engine_torque(vehicle, w, torque)
     p = t * w  # power = torque × angular speed
     e = vehicle.data.engine
-    return EngineCurves(speed=w, torque=t, power=p, table_speed=np.asarray(e.torque_curve_speed),
-                        table_torque=np.asarray(e.torque_curve_torque), max_power=float(p.max()),
+    if e is None:  # the envelope's corners: standstill, base speed P_max / T_max, largest speed
+        ed = vehicle.data.electric_drive
+        table_speed = np.array([0.0, ed.peak_power / ed.peak_torque, ed.max_speed])
+        table_torque = np.array([ed.peak_torque, ed.peak_torque, 0.0])
+    else:
+        table_speed, table_torque = np.asarray(e.torque_curve_speed), np.asarray(e.torque_curve_torque)
+    return EngineCurves(speed=w, torque=t, power=p, table_speed=table_speed,
+                        table_torque=table_torque, max_power=float(p.max()),
                         max_power_speed=float(w[p.argmax()]), max_torque=float(t.max()),
                         max_torque_speed=float(w[t.argmax()]), source=torque)
 
 
 def _gear_index(vehicle, gear) -> int:
-    n = len(vehicle.data.transmission.gear_ratios)
+    n = len(gear_ratios(vehicle))
     if not isinstance(gear, (int, np.integer)) or not 1 <= gear <= n:
         raise InputError([Problem("gear", f"got {gear!r}, expected a gear number from 1 to {n}", gear)])
     return int(gear) - 1
 
 
 def _overall_ratio(vehicle, k: int) -> float:
-    tr = vehicle.data.transmission
-    return tr.gear_ratios[k] * tr.final_drive_ratio
+    return gear_ratios(vehicle)[k] * final_drive_ratio(vehicle)
+
+
+def _efficiency(vehicle, k: int) -> float:
+    d = vehicle.data
+    return d.electric_drive.reduction_efficiency if d.electric_drive is not None else d.transmission.efficiencies[k]
 
 
 def gear_speed_range(vehicle, gear: int) -> tuple[float, float]:
@@ -213,7 +237,7 @@ def tractive_force(vehicle, gear: int, speed, torque: str = "curve") -> np.ndarr
     k = _gear_index(vehicle, gear)
     v = check_array("speed", speed, minimum=0.0)
     r, i = wheel_radius(vehicle), _overall_ratio(vehicle, k)
-    eta = vehicle.data.transmission.efficiencies[k]
+    eta = _efficiency(vehicle, k)
     we = v * i / r  # engine speed, Wong §3.3
     return engine_torque(vehicle, we, torque) * i * eta / r  # Wong §3.3, Ft = T i_k i_0 η / r
 
@@ -239,7 +263,7 @@ def adhesion_limit(vehicle, friction: float = 1.0) -> float:
     g = vehicle.data.general
     W, L, h = g.mass * G, g.wheelbase, g.cg_height
     f0 = vehicle.data.resistances.rolling_resistance_f0
-    drive = vehicle.data.transmission.drive
+    drive = drive_layout(vehicle)
     if drive == "front":
         return mu * W * (g.cg_to_rear_axle + f0 * h) / L / (1 + mu * h / L)  # Wong §3.1, front drive
     if drive == "rear":
@@ -253,7 +277,7 @@ def performance_diagram(vehicle, grades=(0.0, 0.1, 0.2, 0.3), friction: float = 
                         torque: str = "curve") -> PerformanceDiagram:
     """Tractive force per gear, resistance per grade (tan θ) and adhesion limit versus speed."""
     gr = tuple(float(x) for x in check_array("grades", grades, minimum=0.0).ravel())
-    n = len(vehicle.data.transmission.gear_ratios)
+    n = len(gear_ratios(vehicle))
     top = max(gear_speed_range(vehicle, k)[1] for k in range(1, n + 1))
     v = np.linspace(0.0, 1.05 * top, int(points))
     ft = np.array([tractive_force(vehicle, k, v, torque) for k in range(1, n + 1)])
@@ -267,7 +291,7 @@ def max_speed(vehicle, torque: str = "curve") -> MaxSpeed:
     """Top speed on a level road: the highest speed where a gear's Ft equals R (root by Brent's method),
     or the rev-limited speed of a gear whose force still exceeds the resistance there."""
     best = None
-    n = len(vehicle.data.transmission.gear_ratios)
+    n = len(gear_ratios(vehicle))
     for gear in range(1, n + 1):
         lo, hi = gear_speed_range(vehicle, gear)
 
@@ -313,7 +337,7 @@ def adhesion_gradient(vehicle, friction: float = 1.0) -> float:
     g = vehicle.data.general
     L, h = g.wheelbase, g.cg_height
     f0 = vehicle.data.resistances.rolling_resistance_f0
-    drive = vehicle.data.transmission.drive
+    drive = drive_layout(vehicle)
     if drive == "front":
         return (mu * g.cg_to_rear_axle / L - f0) / (1 + mu * h / L)  # Wong §3.4, front drive on a grade
     if drive == "rear":
@@ -327,7 +351,7 @@ def max_gradient(vehicle, friction: float = 1.0, torque: str = "curve") -> tuple
     m = vehicle.data.general.mass
     adh = adhesion_gradient(vehicle, friction)
     out = []
-    for gear in range(1, len(vehicle.data.transmission.gear_ratios) + 1):
+    for gear in range(1, len(gear_ratios(vehicle)) + 1):
         lo, hi = gear_speed_range(vehicle, gear)
 
         def neg_angle(v, gear=gear):
@@ -358,8 +382,11 @@ def rotating_mass_factor(vehicle, gear: int | None) -> float:
     """
     d = vehicle.data
     wheels = sum(d.tire.corner(w).wheel_inertia for w in ("fl", "fr", "rl", "rr"))
-    shafts = len(_driven_axles(vehicle)) * d.transmission.driveshaft_inertia
     m, r = d.general.mass, wheel_radius(vehicle)
+    if d.electric_drive is not None:  # one rotor per driven axle, turning i times as fast as its wheels
+        rotors = len(_driven_axles(vehicle)) * d.electric_drive.rotor_inertia * d.electric_drive.reduction_ratio ** 2
+        return 1.0 + (wheels + rotors) / (m * r ** 2)  # Wong §3.4, mass factor
+    shafts = len(_driven_axles(vehicle)) * d.transmission.driveshaft_inertia
     engine = 0.0
     if gear is not None:
         k = _gear_index(vehicle, gear)
@@ -397,7 +424,7 @@ def acceleration_run(vehicle, target_speed: float = 100 / 3.6, friction: float =
     """
     vt = check_positive("target_speed", target_speed)
     m = vehicle.data.general.mass
-    n = len(vehicle.data.transmission.gear_ratios)
+    n = len(gear_ratios(vehicle))
     v = np.linspace(0.0, vt, int(points))
     cap = adhesion_limit(vehicle, friction)
     res = driving_resistance(vehicle, v)
@@ -415,7 +442,7 @@ def acceleration_run(vehicle, target_speed: float = 100 / 3.6, friction: float =
     w_launch = curves.max_torque_speed
     v_launch = w_launch * wheel_radius(vehicle) / _overall_ratio(vehicle, 0)
     slip = v < v_launch
-    f_launch = min(curves.max_torque * _overall_ratio(vehicle, 0) * vehicle.data.transmission.efficiencies[0]
+    f_launch = min(curves.max_torque * _overall_ratio(vehicle, 0) * _efficiency(vehicle, 0)
                    / wheel_radius(vehicle), cap)
     ft = np.where(slip, f_launch, ft)
     delta = np.where(slip, rotating_mass_factor(vehicle, None), delta)

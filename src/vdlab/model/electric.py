@@ -217,6 +217,8 @@ def regen_torque_limit(motor_speed, share, soc, E):
     kc, ki, kw = _motor_coefficients(share, E[ED_COPPER], E[ED_IRON], E[ED_WINDAGE])
     t = share * motor_torque_limit(motor_speed, E[ED_PEAK_TORQUE], E[ED_PEAK_POWER], E[ED_MAX_SPEED])
     charge = share * E[ED_MAX_CHARGE] * _smoothstep((E[ED_REGEN_MAX_SOC] - soc) / SOC_BAND)
+    if charge <= 0.0:  # a full battery: no regeneration (the motor would only brake against its own losses)
+        return 0.0
     t = min(t, motor_power_limit_torque(charge, motor_speed, True, E[ED_LOSS_MODEL], E[ED_EFFICIENCY], kc, ki,
                                         kw))
     fade = min(abs(motor_speed) / E[ED_FADE_SPEED], 1.0)  # linear fade-out at low speed
