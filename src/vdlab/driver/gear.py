@@ -120,7 +120,12 @@ def gear_params(vehicle=None, *, gear_ratios=None, idle_speed=None, max_power_sp
     if vehicle is not None:
         from vdlab.params.derived import derive
 
-        gear_ratios = vehicle.data.transmission.gear_ratios if gear_ratios is None else gear_ratios
+        from vdlab.params.drivetrain import gear_ratios as ratios_of
+
+        gear_ratios = ratios_of(vehicle) if gear_ratios is None else gear_ratios
+        if idle_speed is None and vehicle.data.engine is None:
+            # an electric drive has no clutch (its pedal law acts on nothing): a nominal 5 % of the motor's range
+            idle_speed = 0.05 * vehicle.data.electric_drive.max_speed
         idle_speed = vehicle.data.engine.idle_speed if idle_speed is None else idle_speed
         if max_power_speed is None and upshift_speed is None:
             max_power_speed = derive(vehicle).max_power_speed

@@ -45,6 +45,7 @@ from vdlab.maneuvers.open_loop import OpenLoop, to_inputs
 from vdlab.maneuvers.signals import Signal, as_signal
 from vdlab.sim import inputs as layout
 from vdlab.units import UnitError, to_si
+from vdlab.params.drivetrain import final_drive_ratio, gear_ratios, max_shaft_speed
 
 __all__ = ["ClosedLoop", "DriverSettings", "ClosedLoopSetup"]
 
@@ -346,12 +347,11 @@ class ClosedLoop:
             s0 = float(to_si(self.start, "m")) if not isinstance(self.start, (int, float)) else float(self.start)
             grade = float(np.interp(s0, self.road.column("s"), self.road.column("grade")))
         gp = gear_params(vehicle)
-        tr = vehicle.data.transmission
         load = float(driving_resistance(vehicle, v, grade))
         best = 1
-        for k, ratio in enumerate(tr.gear_ratios, start=1):
-            we = v / wheel_radius(vehicle) * ratio * tr.final_drive_ratio  # engine speed ω_e = v i / R
-            if we > vehicle.data.engine.max_speed:
+        for k, ratio in enumerate(gear_ratios(vehicle), start=1):
+            we = v / wheel_radius(vehicle) * ratio * final_drive_ratio(vehicle)  # engine speed ω_e = v i / R
+            if we > max_shaft_speed(vehicle):
                 continue
             full = float(tractive_force(vehicle, k, v))
             if full < load:
@@ -377,7 +377,7 @@ class ClosedLoop:
         prof = self.speed_profile(duration)
         check_reachable(vehicle, prof, self.road)
         d = vehicle.data
-        n_gears = len(d.transmission.gear_ratios)
+        n_gears = len(gear_ratios(vehicle))
         gp = gear_params(vehicle)
         control = self.control_times()
         owns_gear = control[0, layout.IN_GEAR] > 0
@@ -429,7 +429,7 @@ class ClosedLoop:
         if owns_gear:
             u0[layout.IN_GEAR] = g0
         if control[0, layout.IN_CLUTCH] > 0:
-            ratio = d.transmission.gear_ratios[max(int(u0[layout.IN_GEAR]), 1) - 1] * d.transmission.final_drive_ratio
+            ratio = gear_ratios(vehicle)[max(int(u0[layout.IN_GEAR]), 1) - 1] * final_drive_ratio(vehicle)
             we = max(v0 / drv[L.D_WHEEL_RADIUS] * ratio, float(model.P[P_IDLE_SPEED]))  # wheels through the gear
             u0[layout.IN_CLUTCH] = clutch_pedal_law(we, gp.clutch_open_speed, gp.clutch_full_speed)
         return ClosedLoopSetup(table, input_dt, pack_road(self.road), arrays, position, u0)
@@ -464,7 +464,7 @@ def check_reachable(vehicle, profile, road=None) -> None:
         mu = float(min(road.column("friction_left").min(), road.column("friction_right").min()))
         grade = float(np.max(np.abs(road.column("grade"))))
     unit = "m" if profile.axis == "distance" else "s"
-    n = len(d.transmission.gear_ratios)
+    n = len(gear_ratios(vehicle))
     v_max = float(np.max(profile.speed))
     # top speed: some gear's tractive force still exceeds the level road load at the highest target
     # (cheap test first; the full top-speed search only for the message)

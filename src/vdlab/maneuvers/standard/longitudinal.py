@@ -19,6 +19,7 @@ from vdlab.errors import InputError, Problem
 from vdlab.maneuvers import OpenLoop
 from vdlab.maneuvers.signals import Constant
 from vdlab.maneuvers.standard.common import M, V, declare, finish, frame, require_closed_loop, simulate_run
+from vdlab.params.drivetrain import final_drive_ratio, gear_ratios, max_shaft_speed
 
 
 def _full_throttle(vehicle, speed, gear, duration, ex, name):
@@ -27,7 +28,7 @@ def _full_throttle(vehicle, speed, gear, duration, ex, name):
 
 
 def _check_gear(vehicle, gear, name="gear"):
-    n = len(vehicle.data.transmission.gear_ratios)
+    n = len(gear_ratios(vehicle))
     if not 1 <= gear <= n:
         raise InputError([Problem(name, f"got {gear}, expected a gear from 1 to {n} for {vehicle.name}", gear)])
     return gear
@@ -37,7 +38,7 @@ def run_elasticity(vehicle, values, ex):
     """Full throttle from the lower to the upper speed in one gear (default: the highest gear that
     reaches the upper speed below the rev limit)."""
     lo, hi = values["speed_low"], values["speed_high"]
-    n = len(vehicle.data.transmission.gear_ratios)
+    n = len(gear_ratios(vehicle))
     gear = values["gear"] if values["gear"] is not None else max(
         (g for g in range(1, n + 1) if perf.gear_speed_range(vehicle, g)[1] >= hi), default=n)
     _check_gear(vehicle, gear)
@@ -71,8 +72,8 @@ def run_max_speed(vehicle, values, ex):
     half = d["time"] >= 0.5 * d["time"][-1]
     slope, icpt = np.polyfit(d["speed"][half], d["ax"][half], 1)  # a_x ≈ c0 + c1 v near the top speed
     v_top = -icpt / slope if slope < 0 else math.nan
-    limit = vehicle.data.engine.max_speed * perf.wheel_radius(vehicle) / (
-        vehicle.data.transmission.gear_ratios[gear - 1] * vehicle.data.transmission.final_drive_ratio)
+    limit = max_shaft_speed(vehicle) * perf.wheel_radius(vehicle) / (
+        gear_ratios(vehicle)[gear - 1] * final_drive_ratio(vehicle))
     out = {"max_speed": float(min(v_top, limit)) if math.isfinite(v_top) else float(limit), "gear": gear,
            "final_speed": float(d["speed"][-1]), "final_ax": float(d["ax"][-1])}
     return finish(result, out)
