@@ -27,7 +27,11 @@ def _may_be_nan(entry, name: str) -> bool:
     return name not in declared or "nan" in declared[name].description
 
 
-@pytest.fixture(scope="module", params=vdlab.list_vehicles())
+# the estimation from a brochure knows engine cars (an electric car's brochure has no engine points)
+ENGINE_CARS = [n for n in vdlab.list_vehicles() if vdlab.load_vehicle(n).data.electric_drive is None]
+
+
+@pytest.fixture(scope="module", params=ENGINE_CARS)
 def estimated_file(request, tmp_path_factory):
     path = tmp_path_factory.mktemp("estimated") / f"{request.param}.toml"
     estimate(brochure(vdlab.load_vehicle(request.param))).save(path)

@@ -257,7 +257,12 @@ def _solve(vehicle, tires_, on, speed, lateral_acceleration):
         from vdlab.model.powertrain import front_torque_share
 
         tr = vehicle.data.transmission
-        s = front_torque_share(tr.drive, tr.torque_split_front)
+        if tr is None:  # an electric drive: its front motor's share (1 front, 0 rear)
+            from vdlab.model.electric import motor_shares
+
+            s = motor_shares(vehicle.data.electric_drive)[0]
+        else:
+            s = front_torque_share(tr.drive, tr.torque_split_front)
         drag = 0.5 * res.air_density * res.drag_coefficient * res.frontal_area * speed ** 2
         fz_f = vehicle.derived.static_axle_load_front
         # front tires' Fx: their share of the drive force (drag + all rolling resistance) less their own

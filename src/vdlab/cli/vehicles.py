@@ -60,6 +60,7 @@ def _display_factor(unit: str | None) -> tuple[float, str]:
 def vehicles_cmd():
     """List the vehicles of the library."""
     from vdlab.params import list_vehicles, load_vehicle
+    from vdlab.params.drivetrain import drive_layout
 
     table = Table(title="vdlab vehicle library")
     for col in ("name", "class", "mass", "power", "drive", "tires"):
@@ -68,7 +69,7 @@ def vehicles_cmd():
         v = load_vehicle(name)
         d = v.data
         table.add_row(safe(name), safe(d.info.vehicle_class), f"{d.general.mass:.0f} kg",
-                      f"{v.derived.max_power / 1000:.0f} kW", safe(d.transmission.drive), safe(d.tire.front.model))
+                      f"{v.derived.max_power / 1000:.0f} kW", safe(drive_layout(v)), safe(d.tire.front.model))
     console.print(table)
 
 

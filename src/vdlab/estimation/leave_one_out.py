@@ -23,6 +23,7 @@ import numpy as np
 from vdlab.analysis import braking, performance, roll, understeer
 from vdlab.estimation.build import estimate
 from vdlab.params import list_vehicles, load_vehicle
+from vdlab.errors import InputError, Problem
 
 __all__ = ["OUTPUTS", "UNITS", "GOAL", "UNDERSTEER_FLOOR", "Miss", "MISSES", "Row", "brochure", "key_outputs",
            "comparison", "within", "rows", "table"]
@@ -91,6 +92,9 @@ class Row:
 
 def brochure(vehicle) -> dict:
     """What a brochure gives of ``vehicle``: masses, dimensions, tire size, engine points, gears, drag."""
+    if vehicle.data.electric_drive is not None:
+        raise InputError([Problem("vehicle", f"{vehicle.name} has an electric drive: the estimation from a brochure "
+                                  "knows engines and gearboxes only", vehicle.name)])
     d, g, e, t = vehicle.derived, vehicle.data.general, vehicle.data.engine, vehicle.data.transmission
     speeds, torques = np.asarray(e.torque_curve_speed), np.asarray(e.torque_curve_torque)
     plateau = speeds[torques >= 0.99 * torques.max()]
@@ -126,6 +130,8 @@ def comparison() -> dict[str, dict[str, tuple[float, float]]]:
     out = {}
     for name in list_vehicles():
         full = load_vehicle(name)
+        if full.data.electric_drive is not None:  # the estimation knows engine cars only (brochure)
+            continue
         est = estimate(brochure(full)).vehicle
         a, b = key_outputs(full), key_outputs(est)
         out[name] = {k: (a[k], b[k]) for k in OUTPUTS}

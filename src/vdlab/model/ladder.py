@@ -202,6 +202,11 @@ class LadderModel:
 
 def pack_ladder(vehicle, hold_speed: bool = False) -> LadderModel:
     """Pack a validated vehicle for the simple models (the FL and RL tires stand for their axles)."""
+    if vehicle.data.electric_drive is not None:
+        from vdlab.errors import InputError, Problem
+
+        raise InputError([Problem("model", f"the simple models drive through an engine and a gearbox; "
+                                  f"{vehicle.name} has an electric drive: run it with model = 'full'", "ladder")])
     from vdlab.analysis.lateral import bicycle_model
     from vdlab.analysis.roll import roll_moment, roll_stiffness
     from vdlab.model.powertrain import front_torque_share
