@@ -149,5 +149,6 @@ nav:
       - Vertical dynamics: exercises/vertical.md
       - Control systems on and off: exercises/controls.md
       - Parameters from test data: exercises/fitting.md
+      - Electric drive: exercises/electric.md
   - Validation: validation.md
   - Bibliography: bibliography.md

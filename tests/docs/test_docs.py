@@ -588,6 +588,28 @@ def _hand_traction_2():
         / (m * performance.rotating_mass_factor(car, 1))
 
 
+def _hand_electric_1():
+    # the compact_electric at 100 km/h: road load, motor torque and speed through the reduction, its losses
+    # k_c T² + k_i ω + k_w ω³, range E v / P_e
+    v, r, i, eta = 100 / 3.6, 0.34052, 11.53, 0.97
+    road = 1794 * 9.81 * (0.009 + 6.5e-6 * v * v) + 0.5 * 1.225 * 0.267 * 2.36 * v * v
+    t, w = road * r / (i * eta), v * i / r
+    return 58 * 3.6e6 * v / (t * w + 0.073 * t * t + 1.0 * w + 4e-7 * w ** 3) / 1e3
+
+
+def _hand_electric_2():
+    # a stop from 80 km/h at 0.3 pedal: uniform deceleration, the rear request regenerated, less the motor's and
+    # the battery's losses (exercises/electric.md)
+    v0, r, i, eta, m = 80 / 3.6, 0.34052, 11.53, 0.97, 1794.0
+    front, rear = 0.3 * 5700, 0.3 * 3800
+    m_eq = m + (4 * 1.15 + i * i * 0.04) / r ** 2
+    s = 0.5 * m_eq * v0 ** 2 / ((front + rear) / r + 0.009 * m * 9.81 + 0.25 * 1.225 * 0.267 * 2.36 * v0 ** 2)
+    duration, w0, torque = 2 * s / v0, v0 * i / r, eta * rear / i
+    motor = 0.073 * torque ** 2 * duration + 1.0 * i * s / r + 4e-7 * w0 ** 3 * duration / 4
+    current = torque * w0 / (310 + 0.9 * 90)  # the charging current at the start, falling linearly to zero
+    return (eta * rear * s / r - motor - 0.06 * current ** 2 * duration / 3) / 1e3
+
+
 HAND = {"tires-1": _hand_tires_1, "aero-1": _hand_aero_1, "performance-1": _hand_performance_1,
         "braking-1": _hand_braking_1, "lateral-1": _hand_lateral_1, "vertical-1": _hand_vertical_1,
         "tires-3": _hand_tires_3, "aero-3": _hand_aero_3, "performance-3": _hand_performance_3,
@@ -617,6 +639,7 @@ def _hand_controls_2():
 
 HAND["controls-3"] = lambda: 0.9 * G / (80 / 3.6)  # the ESC reference's cap μ g/v at 80 km/h
 HAND["traction-1"] = lambda: 0.2 * 4000 * 0.31 * (1 + 2.5)  # T_low (1 + TBR), the torque bias ratio
+HAND["electric-1"] = _hand_electric_1
 # exercises that need the simulation: the stated answer is the model's; the hand calculation is the theory the
 # text compares it with, within the tolerance the text explains
 SIMULATED = {
@@ -634,6 +657,7 @@ SIMULATED = {
     "controls-1": (_hand_controls_1, 0.04),  # rear tires' higher peak and drag, less the ABS cycling: -2 %
     "controls-2": (_hand_controls_2, 0.10),  # load moves to the low-μ side as the car yaws and slides: -8 %
     "traction-2": (_hand_traction_2, 0.08),  # the controlled slip's spread about the tire's peak: -6.5 %
+    "electric-2": (_hand_electric_2, 0.03),  # the deceleration's build-up and fade-out, the mean drag: -1.8 %
 }
 UNITS = ("tires", "aerodynamics", "performance", "braking", "lateral", "vertical")
 
