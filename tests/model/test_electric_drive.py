@@ -225,3 +225,47 @@ def test_the_theory_uses_the_motor_envelope(car):
     (grade,) = perf.max_gradient(car)  # one gear
     assert grade.grade == pytest.approx(perf.adhesion_gradient(car), rel=1e-9) or grade.limited_by == "engine"
     assert math.isfinite(perf.acceleration_run(car).time_to_target)
+
+
+@pytest.mark.parametrize("layout, front", [("front", 1.0), ("dual", 0.4)])
+def test_each_motor_drives_its_axle_with_its_share(car, layout, front):
+    data = car.to_dict()
+    data["electric_drive"] = {**data["electric_drive"], "layout": layout, "front_power_share": 0.4}
+    other = loads_vehicle(tomli_w.dumps(data))
+    theta = 0.5  # half the available torque: the front wheels do not spin
+    df = _run(other, 1.5, throttle=Constant(theta), initial_speed=5.0, initial_gear=1)
+    ed = other.data.electric_drive
+    i, eta = ed.reduction_ratio, ed.reduction_efficiency
+    torque = {}
+    for axle, share in (("front", front), ("rear", 1 - front)):
+        w = np.abs(df[f"motor_speed_{axle}"].values)
+        # each motor: the accelerator's fraction of its share of the envelope at its own speed
+        torque[axle] = theta * share * np.minimum(ed.peak_torque, ed.peak_power / np.maximum(w, 1e-9))
+        assert np.allclose(df[f"motor_torque_{axle}"].values, torque[axle], rtol=1e-9, atol=1e-9)
+        a = axle[0]
+        wheels = df[f"drive_torque_{a}l"].values + df[f"drive_torque_{a}r"].values
+        assert np.allclose(wheels, torque[axle] * i * eta, rtol=1e-9, atol=1e-9)  # through its own reduction
+    # the losses of the shares add up to the drive's (k_c / s, s k_i, s k_w per motor, model.electric)
+    expected = 0.0
+    for axle, share in (("front", front), ("rear", 1 - front)):
+        if share == 0.0:
+            continue
+        w = np.abs(df[f"motor_speed_{axle}"].values)
+        expected = expected + (ed.copper_loss_coefficient / share * torque[axle] ** 2
+                               + share * (ed.iron_loss_coefficient * w + ed.windage_loss_coefficient * w ** 3))
+    assert np.allclose(df["motor_loss_power"].values, expected, rtol=1e-9)
+
+
+def test_an_engine_car_leaves_the_electric_drive_alone():
+    # a vehicle file without [electric_drive] packs no electric block and records zero on its channels (its
+    # runs were checked bit for bit against the model before the electric drive: identical on every channel)
+    hatch = vdlab.load_vehicle("compact_hatchback")
+    model = pack_vehicle(hatch)
+    assert model.param("electric") == 0.0 and not model.param("electric_drive").any()
+    df = _run(hatch, 1.0, throttle=Constant(0.5), brake=Table((0.0, 0.5), (0.0, 0.3)), initial_speed=10.0,
+              initial_gear=2)
+    from vdlab.sim.channels import CHANNELS
+
+    electric = [c.name for c in CHANNELS if c.group == "electric"]
+    assert len(electric) == 14 and not df[electric].values.any()
+    assert df["engine_speed"].values.min() > 0.0  # the engine runs as before
