@@ -200,12 +200,15 @@ def engine_curves(vehicle, points: int = 300, torque: str = "curve") -> EngineCu
         ed = vehicle.data.electric_drive
         table_speed = np.array([0.0, ed.peak_power / ed.peak_torque, ed.max_speed])
         table_torque = np.array([ed.peak_torque, ed.peak_torque, 0.0])
+        # the peak power holds from the base speed on: the corner is its speed, standstill the peak torque's
+        power_speed, torque_speed = ed.peak_power / ed.peak_torque, 0.0
     else:
         table_speed, table_torque = np.asarray(e.torque_curve_speed), np.asarray(e.torque_curve_torque)
+        power_speed, torque_speed = float(w[p.argmax()]), float(w[t.argmax()])
     return EngineCurves(speed=w, torque=t, power=p, table_speed=table_speed,
                         table_torque=table_torque, max_power=float(p.max()),
-                        max_power_speed=float(w[p.argmax()]), max_torque=float(t.max()),
-                        max_torque_speed=float(w[t.argmax()]), source=torque)
+                        max_power_speed=power_speed, max_torque=float(t.max()),
+                        max_torque_speed=torque_speed, source=torque)
 
 
 def _gear_index(vehicle, gear) -> int:

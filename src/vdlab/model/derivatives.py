@@ -17,6 +17,9 @@ the slots after them (``W_*`` below) are scratch. Stages, in order:
    generalized wheel-travel forces.
 5. ``stage_actuators``: aerodynamics, brakes (ABS; the stability control's pressures and torque
    reduction, ``stage_esc``; the traction control's, ``stage_tcs``), powertrain and differentials, wheel spin.
+   A vehicle with an electric drive (:mod:`vdlab.model.electric`) blends its regeneration into the brake
+   request, drives through its motors instead of engine and gearbox (``electric_stage``) and records its
+   channels and the state of charge's rate (``record_electric``).
 6. ``stage_body``: external force and moment on the body, coupled
    accelerations (:mod:`vdlab.model.body`), recorded accelerations.
 
