@@ -79,9 +79,12 @@ class Vehicle:
         raise AttributeError(item)
 
     def get(self, path: str) -> Any:
-        """The value at a dotted path, e.g. ``"suspension.front.spring_rate"``."""
+        """The value at a dotted path, e.g. ``"suspension.front.spring_rate"``; None for a parameter of a
+        section the vehicle does not have (``engine`` of an electric car, ``electric_drive`` of another)."""
         obj: Any = self.data
         for part in path.split("."):
+            if obj is None:
+                return None
             if part in WHEELS and hasattr(obj, "corner"):
                 obj = obj.corner(part)
             else:
