@@ -38,7 +38,7 @@ def _vehicle_call(client, sid, library=None, fields=()):
                 ("vehicle-apply", "n_clicks", None), ("vehicle-confirm", "submit_n_clicks", None),
                 [({"path": p, "type": "param"}, "value", v) for p, v in fields], []],
         state=[("vehicle-upload", "contents", None), ("vehicle-upload", "filename", None),
-               ("session-id", "data", sid)],
+               ("session-id", "data", sid), ("vehicle-store", "data", None)],
         outputs=[("vehicle-store", "data"), [({"path": p, "type": "param-error"}, "children") for p, _ in fields], [],
                  ("vehicle-errors", "children"), ("vehicle-confirm", "displayed"), ("vehicle-confirm", "message"),
                  ("vehicle-upload", "contents"), ("vehicle-note", "children")],
