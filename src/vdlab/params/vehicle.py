@@ -74,14 +74,17 @@ class Vehicle:
         return self.data.info.name
 
     def __getattr__(self, item):  # vehicle.general, vehicle.tire, ...
-        if item in schema.GROUPS:
+        if item in schema.GROUPS + schema.OPTIONAL_GROUPS:
             return getattr(self.data, item)
         raise AttributeError(item)
 
     def get(self, path: str) -> Any:
-        """The value at a dotted path, e.g. ``"suspension.front.spring_rate"``."""
+        """The value at a dotted path, e.g. ``"suspension.front.spring_rate"``; None for a parameter of a
+        section the vehicle does not have (``engine`` of an electric car, ``electric_drive`` of another)."""
         obj: Any = self.data
         for part in path.split("."):
+            if obj is None:
+                return None
             if part in WHEELS and hasattr(obj, "corner"):
                 obj = obj.corner(part)
             else:
@@ -162,9 +165,11 @@ class Vehicle:
         return hash(self.name)
 
     def __repr__(self) -> str:
+        from vdlab.params.drivetrain import drive_layout
+
         d = self.data
         return (f"Vehicle({self.name!r}, {d.info.vehicle_class}, {d.general.mass:.0f} kg, "
-                f"{d.transmission.drive}-wheel drive)")
+                f"{drive_layout(self)}-wheel drive)")
 
 
 def _comparable(v: Vehicle) -> dict:
