@@ -63,7 +63,17 @@ DRIVER_FIELDS = {
     "max_rate": ("rad/s", "steering-wheel rate limit", "The fastest the driver turns the steering wheel."),
     "heading": ("text", "heading compared", "'course': the direction of travel ψ + β (no offset from the CG's "
                 "sideslip); 'yaw': the yaw angle ψ, the textbook form."),
+    "lateral_limit": ("m/s^2", "lateral-acceleration limit", "a_lim: the driver never asks for a curvature "
+                      "above a_lim/v²; 'tires' for the car's own (the smaller axle peak μ_y times g); blank: none."),
+    "slip_limit": ("rad", "front slip-angle limit", "The steering stays within this front slip angle; 'tires' "
+                   "for the front tires' peak slip angle at their static loads; blank: none."),
+    "lead_time": ("s", "tracking lead time", "T_a of the tracking driver: the mean path curvature around T_a "
+                  "ahead is its feed-forward, the error at the car its feedback (ω = 1/T_p); blank: the "
+                  "preview-point driver."),
+    "window_time": ("s", "tracking window", "T_w: the time window ahead over which the tracking driver averages "
+                    "the path's curvature."),
 }
+LIMIT_FIELDS = ("lateral_limit", "slip_limit")  # take 'tires' as well as a number
 HEADINGS = ("course", "yaw")
 
 
@@ -290,6 +300,8 @@ def build(spec: dict):
                 driver_kwargs[key] = text
         elif key == "speed_integral_time" and text.lower() in ("off", "none"):
             driver_kwargs[key] = None
+        elif key in LIMIT_FIELDS and text.lower() == "tires":
+            driver_kwargs[key] = "tires"
         else:
             value = _quantity(f"driver.{key}", text, unit, problems, positive=key != "dead_band")
             if value is not None:

@@ -352,8 +352,8 @@ def changes_from_form(vehicle, values: dict[str, object], tables: dict[str, list
         if p is None:
             continue
         current = flat.get(path)
-        if value == field_value(p, current):
-            continue
+        if value == field_value(p, current) or (current is None and value in (None, "")):
+            continue  # as shown; an empty field of a section the vehicle has not (an engine car's motor) too
         try:
             changes[path] = _field_change(p, current, value)
         except InputError as exc:
