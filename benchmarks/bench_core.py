@@ -111,43 +111,40 @@ def closed_loop_maneuver():
                       stop_at_path_end=True, driver=DriverSettings(min_preview=3.0))
 
 
-def traction_cost(man, repeats: int) -> tuple[str, str, str]:
-    """(i) The closed-loop run ``man`` with the stability and the traction control on against both off, timed in
-    turn as (h): the ratio of the best wall times, and how long the traction control intervened."""
+def _switch_cost(man, repeats: int, switches: tuple[str, ...]):
+    """The closed-loop run ``man`` with the control ``switches`` (brakes.* flags) all on against all off, same
+    vehicle and step, timed in turn: (best wall time on [s], the ratio of the best wall times, the "on" Result)."""
     from vdlab.sim.simulate import simulate
 
-    cars = {on: _vehicle().with_changes({"brakes.esc_enabled": on, "brakes.tcs_enabled": on}) for on in (False, True)}
+    cars = {on: _vehicle().with_changes({f"brakes.{name}": on for name in switches}) for on in (False, True)}
     walls = {False: math.inf, True: math.inf}
     runs = {on: simulate(cars[on], man, dt=DT, output_rate=RATE) for on in (False, True)}  # loads the kernels
     for _ in range(repeats):
         for on in (False, True):
             wall, runs[on] = _best(lambda: simulate(cars[on], man, dt=DT, output_rate=RATE), 1)
             walls[on] = min(walls[on], wall)
-    ratio = walls[True] / walls[False]
-    active = float(runs[True].df["tcs_active"].mean() * runs[True].stop_time)
+    return walls[True], walls[True] / walls[False], runs[True]
+
+
+def traction_cost(man, repeats: int) -> tuple[str, str, str]:
+    """(i) The closed-loop run ``man`` with the stability and the traction control on against both off, timed in
+    turn as (h): the ratio of the best wall times, and how long the traction control intervened."""
+    wall, ratio, run = _switch_cost(man, repeats, ("esc_enabled", "tcs_enabled"))
+    active = float(run.df["tcs_active"].mean() * run.stop_time)
     verdict = "meets" if ratio <= TRACTION_TARGET else "misses"
     return (f"(i) the run of (e) with ESC and traction control on against both off ({active:.2f} s of traction "
-            "control intervention)", f"{walls[True] * 1e3:.0f} ms",
+            "control intervention)", f"{wall * 1e3:.0f} ms",
             f"{ratio:.2f}x the run without ({verdict} the ≤ {TRACTION_TARGET:g} target)")
 
 
 def esc_cost(man, repeats: int) -> tuple[str, str, str]:
     """(h) The closed-loop run ``man`` with the stability control on against off, same vehicle and step, timed in
     turn: the ratio of the best wall times, and how long the ESC intervened."""
-    from vdlab.sim.simulate import simulate
-
-    cars = {on: _vehicle().with_changes({"brakes.esc_enabled": on}) for on in (False, True)}
-    walls = {False: math.inf, True: math.inf}
-    runs = {on: simulate(cars[on], man, dt=DT, output_rate=RATE) for on in (False, True)}  # loads the kernels
-    for _ in range(repeats):
-        for on in (False, True):
-            wall, runs[on] = _best(lambda: simulate(cars[on], man, dt=DT, output_rate=RATE), 1)
-            walls[on] = min(walls[on], wall)
-    ratio = walls[True] / walls[False]
-    active = float(runs[True].df["esc_active"].mean() * runs[True].stop_time)
+    wall, ratio, run = _switch_cost(man, repeats, ("esc_enabled",))
+    active = float(run.df["esc_active"].mean() * run.stop_time)
     verdict = "meets" if ratio <= ESC_TARGET else "misses"
     return (f"(h) the run of (e) with the ESC on against off ({active:.2f} s of ESC intervention)",
-            f"{walls[True] * 1e3:.0f} ms", f"{ratio:.2f}x the run without ({verdict} the ≤ {ESC_TARGET:g} target)")
+            f"{wall * 1e3:.0f} ms", f"{ratio:.2f}x the run without ({verdict} the ≤ {ESC_TARGET:g} target)")
 
 
 def _status_kb() -> dict:

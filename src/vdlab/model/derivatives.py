@@ -101,6 +101,7 @@ from vdlab.model.powertrain import DL_CENTRE_LOCK, DL_FRONT_LOCK, DL_FRONT_TORQU
     DL_REAR_LOCK, DL_REAR_TORQUE
 from vdlab.model.differentials import DIFF_N
 from vdlab.model.traction import TCS_COMMAND, TCS_N, TCS_REDUCTION, TCS_START, TCS_T0
+
 from vdlab.model.electric import ED_N, ED_FRONT_SHARE, ED_INITIAL_SOC, ED_ENERGY, ED_RATIO, EV_BATTERY_CURRENT, \
     EV_BATTERY_LOSS, EV_BATTERY_POWER, EV_MOTOR_LOSS, EV_MOTOR_POWER, EV_MOTOR_SPEED, EV_MOTOR_TORQUE, EV_NOUT, \
     EV_REGEN_TORQUE, EV_SOC_RATE, blend_regen, electric_driveline
@@ -115,6 +116,8 @@ from vdlab.sim.inputs import IN_BRAKE, IN_CLUTCH, IN_GEAR, IN_ROAD_FRICTION, IN_
 
 from vdlab.model.aero import aero_forces, relative_air, side_coefficients
 from vdlab.model.steering import road_wheel_angles
+
+assert TCS_REDUCTION == ESC_REDUCTION, "lagged_requests reads both controllers' reduction at one place"
 
 __all__ = ["rhs", "N_WORK", "new_work", "record_inputs"]
 
@@ -547,55 +550,53 @@ def stage_actuators(x, P, tables, abs_mode, work, xdot):
 
 
 @jit
-def stage_esc(P, work, absf, bcap):
-    """The stability control's requests at this instant (:mod:`vdlab.model.esc`): each wheel's pressure and
-    the torque reduction through the actuator lag from the last cycle, the pressures into the brake
-    capacities ``bcap`` (ABS factors ``absf`` on top), the reduction into the engine's throttle."""
-    esc = work[W_ESC:W_ESC + ESC_N]
+def lagged_requests(block, command, start, t0, actuator_time, P, work, absf, bcap, pressure_channel,
+                    reduction_channel):
+    """A sampled controller's five requests at this instant (four wheel pressures, then the torque reduction,
+    from ``block[command:+5]`` held over the cycle and ``block[start:+5]`` lagged at its start ``block[t0]``),
+    through its actuator's first-order lag: each pressure into the channel ``pressure_channel`` and the brake
+    capacities ``bcap`` (the larger of the driver's and the request, ABS factors ``absf`` on top), the
+    reduction into ``reduction_channel``, which it returns. Nothing requested and nothing left to release (the
+    usual case): zeros, and the rhs pays no more."""
     quiet = True
     for k in range(5):
-        quiet = quiet and esc[ESC_START + k] == 0.0 and esc[ESC_COMMAND + k] == 0.0
-    if quiet:  # nothing requested and nothing left to release: no pressure, no reduction (the usual case)
+        quiet = quiet and block[start + k] == 0.0 and block[command + k] == 0.0
+    if quiet:
         for i in range(4):
-            work[CH_ESC_PRESSURE + i] = 0.0
-        work[CH_ESC_TORQUE_REDUCTION] = 0.0
-        return
+            work[pressure_channel + i] = 0.0
+        work[reduction_channel] = 0.0
+        return 0.0
     # the five lags share their time constant and their cycle: one exponential (esc_lagged's law)
-    decay = esc_lagged(1.0, 0.0, work[CH_TIME] - esc[ESC_T0], P[P_ESC_ACTUATOR_TIME])
+    decay = esc_lagged(1.0, 0.0, work[CH_TIME] - block[t0], actuator_time)
     for i in range(4):
-        p = esc[ESC_COMMAND + i] + (esc[ESC_START + i] - esc[ESC_COMMAND + i]) * decay
-        work[CH_ESC_PRESSURE + i] = p
+        p = block[command + i] + (block[start + i] - block[command + i]) * decay
+        work[pressure_channel + i] = p
         bcap[i] = with_pressure_request(bcap[i], absf[i], p, P[P_BRAKE_CAPACITY + i])
-    k = ESC_REDUCTION
-    reduction = esc[ESC_COMMAND + k] + (esc[ESC_START + k] - esc[ESC_COMMAND + k]) * decay
-    work[CH_ESC_TORQUE_REDUCTION] = reduction
-    work[W_THROTTLE] = work[CH_THROTTLE] * (1.0 - reduction)  # the engine management cuts the torque
+    k = ESC_REDUCTION  # the torque reduction's place among the five requests, the same in both blocks
+    reduction = block[command + k] + (block[start + k] - block[command + k]) * decay
+    work[reduction_channel] = reduction
+    return reduction
+
+
+@jit
+def stage_esc(P, work, absf, bcap):
+    """The stability control's requests at this instant (:mod:`vdlab.model.esc`, :func:`lagged_requests`); its
+    torque reduction scales the engine's throttle."""
+    reduction = lagged_requests(work[W_ESC:W_ESC + ESC_N], ESC_COMMAND, ESC_START, ESC_T0, P[P_ESC_ACTUATOR_TIME],
+                                P, work, absf, bcap, CH_ESC_PRESSURE, CH_ESC_TORQUE_REDUCTION)
+    if reduction != 0.0:
+        work[W_THROTTLE] = work[CH_THROTTLE] * (1.0 - reduction)  # the engine management cuts the torque
 
 
 @jit
 def stage_tcs(P, work, absf, bcap):
-    """The traction control's requests at this instant (:mod:`vdlab.model.traction`), through the actuator lag
-    from its last cycle: each wheel's pressure into the brake capacities ``bcap`` (the larger of the driver's,
-    the ESC's and its own, ABS factors ``absf`` on top), the reduction into the engine's throttle (the larger
-    of the ESC's and its own)."""
-    tcs = work[W_TCS:W_TCS + TCS_N]
-    quiet = True
-    for k in range(5):
-        quiet = quiet and tcs[TCS_START + k] == 0.0 and tcs[TCS_COMMAND + k] == 0.0
-    if quiet:  # nothing requested and nothing left to release (the usual case): the rhs pays nothing more
-        for i in range(4):
-            work[CH_TCS_PRESSURE + i] = 0.0
-        work[CH_TCS_TORQUE_REDUCTION] = 0.0
-        return
-    decay = esc_lagged(1.0, 0.0, work[CH_TIME] - tcs[TCS_T0], P[P_TCS_ACTUATOR_TIME])
-    for i in range(4):
-        p = tcs[TCS_COMMAND + i] + (tcs[TCS_START + i] - tcs[TCS_COMMAND + i]) * decay
-        work[CH_TCS_PRESSURE + i] = p
-        bcap[i] = with_pressure_request(bcap[i], absf[i], p, P[P_BRAKE_CAPACITY + i])
-    k = TCS_REDUCTION
-    reduction = tcs[TCS_COMMAND + k] + (tcs[TCS_START + k] - tcs[TCS_COMMAND + k]) * decay
-    work[CH_TCS_TORQUE_REDUCTION] = reduction
-    work[W_THROTTLE] = work[CH_THROTTLE] * (1.0 - max(reduction, work[CH_ESC_TORQUE_REDUCTION]))
+    """The traction control's requests at this instant (:mod:`vdlab.model.traction`, :func:`lagged_requests`):
+    the wheel pressures on top of the driver's and the ESC's, the torque reduction the larger of the ESC's and
+    its own."""
+    reduction = lagged_requests(work[W_TCS:W_TCS + TCS_N], TCS_COMMAND, TCS_START, TCS_T0, P[P_TCS_ACTUATOR_TIME],
+                                P, work, absf, bcap, CH_TCS_PRESSURE, CH_TCS_TORQUE_REDUCTION)
+    if reduction != 0.0:
+        work[W_THROTTLE] = work[CH_THROTTLE] * (1.0 - max(reduction, work[CH_ESC_TORQUE_REDUCTION]))
 
 
 @jit
