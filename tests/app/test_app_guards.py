@@ -15,6 +15,7 @@ pytest.importorskip("dash", reason="dash is not installed")
 
 from vdlab.app import access, files, jobs, limits, sessions as tab_sessions, specs  # noqa: E402
 from vdlab.errors import InputError  # noqa: E402
+from vdlab.sim.channels import N_CHANNELS  # noqa: E402
 
 
 # -- values ---------------------------------------------------------------------------------
@@ -154,14 +155,19 @@ class HeldQueue(jobs.JobQueue):
 
 
 class _Rows:
-    """A result of ``rows`` x 120 float64 channels (what a run keeps in memory)."""
+    """A result of ``rows`` x the registry's float64 channels (what a run keeps in memory)."""
 
     def __init__(self, rows):
-        self.data = np.zeros((rows, 120))
+        self.data = np.zeros((rows, N_CHANNELS))
 
 
 def _result(report, rows):
     return _Rows(rows)
+
+
+def test_the_longest_run_the_app_records_fits_a_sessions_result_budget():
+    # every channel of the registry, float64, at the most rows a run may record: kept whole, not evicted at once
+    assert limits.MAX_OUTPUT_ROWS * N_CHANNELS * 8 <= limits.RESULT_BYTES_PER_SESSION
 
 
 def test_one_sessions_jobs_never_push_out_anothers_results():
@@ -172,7 +178,7 @@ def test_one_sessions_jobs_never_push_out_anothers_results():
             queue.submit(_result, 10, label="mine", session="a")
         assert queue.get(theirs.id, "b").status == jobs.DONE  # the probe: 45 jobs of one tab, the other's stays
         assert len(queue.of_session("a")) == limits.KEEP_PER_SESSION
-        big = limits.RESULT_BYTES_PER_SESSION // (120 * 8) // 2 + 1  # rows of a result of half the budget
+        big = limits.RESULT_BYTES_PER_SESSION // (N_CHANNELS * 8) // 2 + 1  # rows of a result of half the budget
         queue.submit(_result, big, label="big", session="a")
         queue.submit(_result, big, label="big", session="a")
         kept = queue.of_session("a")

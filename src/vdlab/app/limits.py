@@ -34,7 +34,7 @@ MAX_VALUE_CHARS = 2_000  # one string of a request (a form field, a list of tabl
 MAX_UPLOAD_CHARS = 4 * MAX_UPLOAD_BYTES // 3 + 1_000  # the upload, base64 (4/3) plus its data-URL header
 MAX_REQUEST_VALUES = 20_000  # strings, numbers and keys of one request (the vehicle form sends ~400)
 MAX_REQUEST_DEPTH = 12  # nesting of lists and dicts (a curve table is 6 deep)
-# saved results (channels.csv, or a run folder zipped): 10 s of the ~120 channels at 100 Hz are about 2.5 MB of CSV
+# saved results (channels.csv, or a run folder zipped): 10 s of the ~190 channels at 100 Hz are about 3 MB of CSV
 MAX_RESULTS_UPLOAD_BYTES = 4 * 2**20
 MAX_RESULTS_UPLOAD_CHARS = 4 * MAX_RESULTS_UPLOAD_BYTES // 3 + 1_000
 # the body of one request (an upload arrives base64-encoded, in JSON, with the page's other values)
@@ -53,7 +53,7 @@ MAX_TABLE_ROWS = 500  # rows of a curve table, points of a table signal
 MAX_PLOTTED_CHANNELS = 12  # time plots drawn at once
 
 # -- work of one run -----------------------------------------------------------------
-# 30 000 rows of the 120 channels (float64) are 29 MB: five minutes of simulated time at 100 Hz.
+# 30 000 rows of the ~190 channels (float64) are 46 MB: five minutes of simulated time at 100 Hz.
 MAX_OUTPUT_ROWS = 30_000
 # A step of the full model takes ~10 us compiled: a million steps (1000 s at 1 ms) is about 10 s.
 MAX_STEPS = 1_000_000
@@ -63,8 +63,9 @@ MAX_ACTIVE_PER_SESSION = 3  # jobs waiting or running of one tab
 MAX_ACTIVE = 96  # jobs waiting or running in all: a lab of 30-40 students with two or three runs each (a waiting
 # job is a few kB of plain data; the round robin of the queue keeps a long one from holding back the others)
 KEEP_PER_SESSION = 10  # finished jobs kept per tab, for plotting and download (newest first)
-RESULT_BYTES_PER_SESSION = 32 * 2**20  # their channel arrays: one run of MAX_OUTPUT_ROWS fits
-MAX_SESSIONS = 64  # open tabs; with the bytes above, at most 2 GiB of kept results in all
+RESULT_BYTES_PER_SESSION = 48 * 2**20  # their channel arrays: one run of MAX_OUTPUT_ROWS fits (a test checks it
+# against the channel registry; with 193 channels one such run is 44 MiB)
+MAX_SESSIONS = 64  # open tabs; with the bytes above, at most 3 GiB of kept results in all
 SESSION_IDLE_S = 900.0  # a tab unseen for 15 minutes may be closed to make room for a new one (a reload leaves one)
 JOB_TIME_LIMIT_S = 600.0  # wall-clock limit of one job (a first run may compile the loop for a minute or two)
 

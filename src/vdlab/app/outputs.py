@@ -120,7 +120,7 @@ def _results(queue, ids, session):
     return out
 
 
-MAX_PICKED_CHANNELS = 4 * 120  # a bound on what a request may name (the registry has about 120 channels)
+MAX_PICKED_CHANNELS = 4 * 200  # a bound on what a request may name (the registry has about 190 channels)
 
 
 def _channels(names) -> list[str]:
