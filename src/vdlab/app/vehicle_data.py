@@ -110,7 +110,10 @@ def _kind(p, value) -> str:
 
 
 def field_value(p, value) -> object:
+    """The value the field of ``p`` shows for the parameter value ``value`` (and a request sends back unchanged)."""
     kind = _kind(p, value)
+    if kind == "choice":
+        return value  # a dropdown holds the option itself; None when unset (a section the vehicle has not)
     if kind == "flag":
         return ["on"] if value else []
     if kind == "texts":
@@ -135,8 +138,8 @@ def _input(p, value, locked: bool = False):
     kind = _kind(p, value)
     pid = {"type": "param", "path": p.path}
     if kind == "choice":
-        return dcc.Dropdown(id=pid, options=list(p.options), value=value, clearable=False, className="param-input",
-                            disabled=locked)
+        return dcc.Dropdown(id=pid, options=list(p.options), value=field_value(p, value), clearable=False,
+                            className="param-input", disabled=locked)
     if kind == "flag":
         return dcc.Checklist(id=pid, options=[{"label": " on", "value": "on", "disabled": locked}],
                              value=field_value(p, value), className="param-input")
@@ -352,8 +355,8 @@ def changes_from_form(vehicle, values: dict[str, object], tables: dict[str, list
         if p is None:
             continue
         current = flat.get(path)
-        if value == field_value(p, current) or (current is None and value in (None, "")):
-            continue  # as shown; an empty field of a section the vehicle has not (an engine car's motor) too
+        if value == field_value(p, current):
+            continue
         try:
             changes[path] = _field_change(p, current, value)
         except InputError as exc:
