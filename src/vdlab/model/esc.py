@@ -89,7 +89,7 @@ __all__ = ["ESC_REFERENCE", "ESC_ERROR", "ESC_SIDESLIP", "ESC_ACTIVE", "ESC_EXCE
            "ESC_COMMAND", "ESC_START", "ESC_REDUCTION", "ESC_N", "ESC_SIDESLIP_LEAK_TIME", "ESC_SPEED_FLOOR",
            "ESC_RELEASED",
            "esc_reference_yaw_rate", "esc_dead_band", "esc_excess", "esc_yaw_moment", "esc_wheel_pressures",
-           "esc_torque_reduction", "esc_lagged", "esc_update"]
+           "esc_torque_reduction", "esc_lagged", "start_cycle", "release_lags", "esc_update"]
 
 # the ESC's state block
 ESC_REFERENCE = 0  # reference yaw rate after its lag [rad/s]
@@ -189,6 +189,26 @@ def esc_lagged(start, command, elapsed, time_constant):
 
 
 @jit
+def start_cycle(block, command, start, t0, t, actuator_time):
+    """A sampled controller's new cycle at ``t`` [s]: the five lagged requests of ``block[start:+5]`` advanced to
+    the values the actuators have now (the start of this cycle's lag towards ``block[command:+5]``), and the
+    cycle's time into ``block[t0]``."""
+    elapsed = t - block[t0]
+    for k in range(5):
+        block[start + k] = esc_lagged(block[start + k], block[command + k], elapsed, actuator_time)
+    block[t0] = t
+
+
+@jit
+def release_lags(block, command, start):
+    """A lag that has all but released (its request 0, its value below ESC_RELEASED) is released: the rhs then
+    skips a controller that requests nothing."""
+    for k in range(5):
+        if block[command + k] == 0.0 and block[start + k] < ESC_RELEASED:
+            block[start + k] = 0.0
+
+
+@jit
 def esc_update(esc, t, yaw_rate, ay, vx, steering_wheel_angle, radius, full_torque, enabled, cycle_time, min_speed,
                friction, understeer_gradient, reference_time, dead_band, dead_band_speed_gain, yaw_gain,
                derivative_gain, sideslip_threshold, sideslip_gain, actuator_time, max_pressure,
@@ -202,10 +222,7 @@ def esc_update(esc, t, yaw_rate, ay, vx, steering_wheel_angle, radius, full_torq
     or 0. Returns True when the controller's activity changed (a new intervention or its end).
     """
     # the lagged values the wheels have now: the start of this cycle's lag
-    elapsed = t - esc[ESC_T0]
-    for k in range(5):
-        esc[ESC_START + k] = esc_lagged(esc[ESC_START + k], esc[ESC_COMMAND + k], elapsed, actuator_time)
-    esc[ESC_T0] = t
+    start_cycle(esc, ESC_COMMAND, ESC_START, ESC_T0, t, actuator_time)
     was_active = esc[ESC_ACTIVE] > 0.5
     on = enabled > 0.5 and vx >= min_speed
     r_ss = esc_reference_yaw_rate(steering_wheel_angle, steering_ratio, vx, wheelbase, understeer_gradient,
@@ -232,9 +249,7 @@ def esc_update(esc, t, yaw_rate, ay, vx, steering_wheel_angle, radius, full_torq
                         esc[ESC_COMMAND:ESC_COMMAND + 4])
     reduction = esc_torque_reduction(excess, beta_x, full_reduction_error) if moment != 0.0 else 0.0
     esc[ESC_COMMAND + ESC_REDUCTION] = reduction
-    for k in range(5):  # a lag that has all but released is released: the rhs then skips the ESC
-        if esc[ESC_COMMAND + k] == 0.0 and esc[ESC_START + k] < ESC_RELEASED:
-            esc[ESC_START + k] = 0.0
+    release_lags(esc, ESC_COMMAND, ESC_START)  # the rhs then skips the ESC
     active = moment != 0.0
     esc[ESC_ACTIVE] = 1.0 if active else 0.0
     return active != was_active

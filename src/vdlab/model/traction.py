@@ -58,7 +58,7 @@ controller (no request, nothing left to release) costs the rhs nothing.
 from __future__ import annotations
 
 from vdlab.jit import jit
-from vdlab.model.esc import ESC_RELEASED, esc_lagged
+from vdlab.model.esc import release_lags, start_cycle
 from vdlab.model.state import FL, RL
 
 __all__ = ["TCS_ACTIVE", "TCS_T0", "TCS_SLIP", "TCS_ERROR", "TCS_COMMAND", "TCS_START", "TCS_REDUCTION",
@@ -115,10 +115,7 @@ def tcs_update(tcs, t, omega, radius, wheel_vx, gear, throttle, front_share, ena
     if s > 0, rear if s < 1). Parameters as in the schema (``brakes.tcs_*``); ``enabled`` 1 or 0. Returns True
     when the controller's activity changed (a new intervention or its end).
     """
-    elapsed = t - tcs[TCS_T0]
-    for k in range(5):  # the lagged values the actuators have now: the start of this cycle's lag
-        tcs[TCS_START + k] = esc_lagged(tcs[TCS_START + k], tcs[TCS_COMMAND + k], elapsed, actuator_time)
-    tcs[TCS_T0] = t
+    start_cycle(tcs, TCS_COMMAND, TCS_START, TCS_T0, t, actuator_time)
     was_active = tcs[TCS_ACTIVE] > 0.5
     direction = -1.0 if gear < -0.5 else 1.0
     controlled = -1e300
@@ -149,10 +146,9 @@ def tcs_update(tcs, t, omega, radius, wheel_vx, gear, throttle, front_share, ena
     else:
         tcs[k] = 0.0
     tcs[TCS_ERROR] = error if tcs[k] > 0.0 else 0.0
+    release_lags(tcs, TCS_COMMAND, TCS_START)  # the rhs then skips the TCS
     active = False
     for j in range(5):
-        if tcs[TCS_COMMAND + j] == 0.0 and tcs[TCS_START + j] < ESC_RELEASED:
-            tcs[TCS_START + j] = 0.0  # a lag that has all but released is released: the rhs then skips the TCS
         active = active or tcs[TCS_COMMAND + j] > 0.0
     tcs[TCS_ACTIVE] = 1.0 if active else 0.0
     return active != was_active
