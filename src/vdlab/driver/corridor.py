@@ -36,7 +36,9 @@ and a corner point at a distance a ahead of the CG lies at y + a sin ψ ±
 (w/2) cos ψ with |a sin ψ| ≤ |a tan ψ| = |a y'| and cos ψ ≤ 1, so both
 linearisations err on the safe side. The corner point is assigned to the gate
 by its longitudinal position x + a (as :func:`vdlab.maneuvers.iso3888.gate_check`
-does, to first order).
+does, to first order), and so is the sample before and after it: the gate
+check sees the corner at every point of its travel, the line only at the
+samples, and a corner between two samples lies between their positions.
 """
 
 from __future__ import annotations
@@ -145,7 +147,9 @@ def _solve(gates, lf, lr, w, ramp, x_start, x_end, h, free_from, margin, peak, b
             add([(i - 1, -s / h2), (i, 3 * s / h2), (i + 1, -3 * s / h2), (i + 2, s / h2), (K, -h / ramp)], 0.0)
     for gi, (xs, xe, y_right, y_left) in enumerate(gates):  # every corner inside its gate, m_g from the edges
         for a in (lf, -lr):
-            for i in np.nonzero((x + a >= xs) & (x + a <= xe))[0]:
+            # the samples whose corner lies in the gate and the neighbour on each side: a corner between two
+            # samples lies (to O(h² κ)) between their positions, so both must be inside for it to be
+            for i in np.nonzero((x + a > xs - h) & (x + a < xe + h))[0]:
                 if i == 0 or i == n - 1:
                     continue
                 # corner y_i + a (y'_i - b y''_i) ± w/2: small-angle body geometry, body yaw = course - β,

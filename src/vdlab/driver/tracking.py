@@ -37,11 +37,15 @@ curvature, δ = i_s (l + K_us v²) κ_req (Wong, *Theory of Ground Vehicles*,
 §5.1), through the driver's first-order lag τ dδ/dt + δ = δ_target, with the
 friction limits of :mod:`vdlab.driver.limits` on κ_req and on the front slip.
 
+*Practice.* A steering-wheel angle learned over practice runs of the same
+course (:mod:`vdlab.driver.practice`), a table over the path's arc length,
+is added to the steady-state steer at the foot point.
+
 How the run loop calls it (in place of ``steering_rate`` when T_a > 0)::
 
     rate = tracking_steering_rate(delta, course, path_heading, ds, s_here, y_dev, u, v_y, r,
                                   lead_time, window_time, preview_time, tau, steering_ratio, l_eff,
-                                  lateral_limit, slip_limit, cg_to_front)
+                                  lateral_limit, slip_limit, cg_to_front, heading_at(learned, ds, s_here))
 """
 
 from __future__ import annotations
@@ -81,7 +85,7 @@ def tracking_curvature(kappa_ahead, course_error, y_dev, speed, omega, zeta):
 @jit
 def tracking_steering_rate(delta, course, path_heading, ds, s_here, y_dev, speed, lateral_velocity, yaw_rate,
                            lead_time, window_time, preview_time, tau, steering_ratio, effective_wheelbase,
-                           lateral_limit, slip_limit, cg_to_front):
+                           lateral_limit, slip_limit, cg_to_front, feedforward=0.0):
     """dδ/dt [rad/s] of the tracking driver (module docstring).
 
     Parameters
@@ -102,6 +106,9 @@ def tracking_steering_rate(delta, course, path_heading, ds, s_here, y_dev, speed
         i_s [-] and l_eff = l + K_us v² [m].
     lateral_limit, slip_limit, cg_to_front : float
         a_lim [m/s²] and α_peak [rad] (≤ 0: off), l_f [m].
+    feedforward : float
+        A learned steering-wheel angle [rad] added to the steady-state steer before the slip limit (the
+        practice table of :mod:`vdlab.driver.practice` at the foot point; 0: none).
     """
     v = max(speed, MIN_LIMIT_SPEED)
     lead = v * lead_time
@@ -112,7 +119,7 @@ def tracking_steering_rate(delta, course, path_heading, ds, s_here, y_dev, speed
     if lateral_limit > 0.0 and speed > MIN_LIMIT_SPEED:
         k_max = curvature_window(speed, lateral_limit)  # |κ_req| ≤ a_lim / v²
         kappa = min(max(kappa, -k_max), k_max)
-    target = steering_ratio * effective_wheelbase * kappa  # steady-state steer δ = i_s l_eff κ
+    target = steering_ratio * effective_wheelbase * kappa + feedforward  # steady-state steer δ = i_s l_eff κ
     if slip_limit > 0.0 and speed > MIN_LIMIT_SPEED:
         lo, hi = slip_window(speed, lateral_velocity, yaw_rate, slip_limit, steering_ratio, cg_to_front)
         target = min(max(target, lo), hi)

@@ -204,6 +204,9 @@ class ClosedLoop:
     when the CG's foot point reaches the path's end. ``wind_speed`` (m/s) and
     ``wind_direction`` (rad, the direction it blows to, ISO 8855 earth axes) are open-loop
     signals as in :class:`vdlab.maneuvers.OpenLoop`; the driver does not own them.
+    ``learned_steering``: a table ``(s [m], δ [rad])`` of steering-wheel angles the tracking driver
+    (``DriverSettings.lead_time``) adds to its steer at each distance s along the path, what practice runs of
+    the course taught it (:mod:`vdlab.driver.practice`); linear between the points, held beyond them.
     """
 
     path: Any
@@ -230,6 +233,7 @@ class ClosedLoop:
     stop_at_path_end: bool = True
     max_lateral_deviation: Any = None
     road_margin: Any = DEFAULT_ROAD_MARGIN
+    learned_steering: Any = None
     kind = "closed_loop"
 
     def __post_init__(self):
@@ -282,6 +286,8 @@ class ClosedLoop:
             object.__setattr__(self, "initial_gear", self.gear)
         if not isinstance(self.stop_at_path_end, bool):
             p.append(Problem("stop_at_path_end", f"got {self.stop_at_path_end!r}, expected True or False"))
+        if self.learned_steering is not None:
+            object.__setattr__(self, "learned_steering", _learned_table(self.learned_steering, p))
         if p:
             raise InputError(p, source=self.name)
 
@@ -434,7 +440,9 @@ class ClosedLoop:
         gs = gear_state(g0, n_gears) if owns_gear else gear_state(1, n_gears)
         s0 = self.start
         hint = float(min(int(s0 / path.ds), path.s.size - 2))
-        arrays = L.DriverArrays(drv, np.vstack((path.x, path.y, path.heading, path.curvature)),
+        learned = (np.zeros(path.s.size) if self.learned_steering is None
+                   else np.interp(path.s, *self.learned_steering))
+        arrays = L.DriverArrays(drv, np.vstack((path.x, path.y, path.heading, path.curvature, learned)),
                                 np.vstack((prof.at, prof.speed, prof.acceleration)), control, gs, hint)
         position = (float(np.interp(s0, path.s, path.x)), float(np.interp(s0, path.s, path.y)),
                     float(np.interp(s0, path.s, path.heading)))
@@ -453,6 +461,26 @@ class ClosedLoop:
             we = max(v0 / drv[L.D_WHEEL_RADIUS] * ratio, float(model.P[P_IDLE_SPEED]))  # wheels through the gear
             u0[layout.IN_CLUTCH] = clutch_pedal_law(we, gp.clutch_open_speed, gp.clutch_full_speed)
         return ClosedLoopSetup(table, input_dt, pack_road(self.road), arrays, position, u0)
+
+
+def _learned_table(table, problems):
+    """The (s, δ) arrays of ``learned_steering``: finite, of one length ≥ 2, s increasing; None after a Problem."""
+    try:
+        s, delta = (np.asarray(a, dtype=float) for a in table)
+    except (TypeError, ValueError):
+        problems.append(Problem("learned_steering", "expected a pair of arrays (s in m, steering-wheel angle in "
+                                "rad)", None))
+        return None
+    if s.ndim != 1 or s.shape != delta.shape or s.size < 2:
+        problems.append(Problem("learned_steering", f"got arrays of shapes {s.shape} and {delta.shape}, expected "
+                                "two 1-D arrays of one length of at least 2", None))
+    elif not (np.all(np.isfinite(s)) and np.all(np.isfinite(delta))):
+        problems.append(Problem("learned_steering", "expected finite distances and angles, got nan or inf", None))
+    elif np.any(np.diff(s) <= 0):
+        problems.append(Problem("learned_steering", "expected distances s increasing along the path", None))
+    else:
+        return s, delta
+    return None
 
 
 def _driver_limits(vehicle, settings) -> tuple[float, float]:

@@ -27,7 +27,7 @@ import numpy as np
 
 from vdlab.driver.gear import GO_BLIP, GO_CLUTCH, GO_GEAR, GO_THROTTLE, GS_N, clutch_pedal_law, gear_control
 from vdlab.driver.limits import limited_steering_rate
-from vdlab.driver.tracking import tracking_steering_rate
+from vdlab.driver.tracking import heading_at, tracking_steering_rate
 from vdlab.driver.path import path_preview
 from vdlab.driver.speed import profile_lookup, speed_control
 from vdlab.driver.steering import limit_steering_rate, preview_distance, steering_gain, steering_rate
@@ -140,7 +140,8 @@ def new_run_data() -> np.ndarray:
 
 
 class DriverArrays:
-    """The driver's arrays for the loop: ``record`` (D_*), ``path`` [4, n], ``profile`` [3, m],
+    """The driver's arrays for the loop: ``record`` (D_*), ``path`` [5, n] (x, y, heading, curvature and the
+    tracking driver's learned steering [rad] at each point), ``profile`` [3, m],
     ``control`` [2, N_INPUTS], the initial ``gear_state`` (GS_N), ``path_hint`` (segment of s0) and
     ``held_inputs`` (N_INPUTS): the driver's values before the first step (the gearbox's shift lines read
     the accelerator from them; the run start sets them to its inputs at t = 0)."""
@@ -164,7 +165,7 @@ def open_loop_driver(road_check: bool = False, road_margin: float = 1.0) -> Driv
     control = np.empty((2, N_INPUTS))
     control[CTRL_DRIVER_UNTIL] = -math.inf
     control[CTRL_HOLD_FROM] = math.inf
-    path = np.array([[0.0, 1.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+    path = np.array([[0.0, 1.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
     prof = np.array([[0.0, 1.0], [0.0, 0.0], [0.0, 0.0]])
     return DriverArrays(drv, path, prof, control)
 
@@ -267,7 +268,8 @@ def driver_stage(t, x, u_in, P, drv, path, prof, control, run_data, work, rates)
             rate = tracking_steering_rate(delta, psi, path[2], drv[D_PATH_DS], s_here, dev, u, x[X_V], x[X_R],
                                           drv[D_LEAD_TIME], drv[D_WINDOW_TIME], drv[D_PREVIEW_TIME], drv[D_TAU],
                                           drv[D_STEERING_RATIO], l_eff, drv[D_LATERAL_LIMIT],
-                                          drv[D_SLIP_LIMIT], drv[D_CG_TO_FRONT])
+                                          drv[D_SLIP_LIMIT], drv[D_CG_TO_FRONT],
+                                          heading_at(path[4], drv[D_PATH_DS], s_here))
         elif drv[D_LATERAL_LIMIT] > 0.0 or drv[D_SLIP_LIMIT] > 0.0:  # the driver at the friction limit
             rate = limited_steering_rate(delta, psi, psi1, dev, L, drv[D_TAU], gain, u, x[X_V], x[X_R],
                                          drv[D_LATERAL_LIMIT], drv[D_SLIP_LIMIT], drv[D_STEERING_RATIO],

@@ -24,7 +24,8 @@ and ``x``, and rows continue at ``row0`` of the same ``out``.
 Driver arrays (all float64; :func:`open_loop_driver` gives the inactive set):
 
 - ``drv[D_*]``: the driver's parameters (``D_ACTIVE = 0``: no driver);
-- ``path[4, n]``: path table x, y, heading, curvature (:class:`vdlab.driver.PathTable`);
+- ``path[5, n]``: path table x, y, heading, curvature (:class:`vdlab.driver.PathTable`) and the
+  tracking driver's learned steering (:mod:`vdlab.driver.practice`);
 - ``prof[3, m]``: speed profile at (distance or time), speed, acceleration;
 - ``control[2, N_INPUTS]``: per input channel, row ``CTRL_DRIVER_UNTIL`` the
   time until which the driver sets it (+inf always, -inf never) and row

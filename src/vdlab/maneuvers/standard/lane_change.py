@@ -31,7 +31,8 @@ from vdlab.maneuvers.standard.common import M, V, declare, finish, frame, requir
 LEAD_IN = 60.0  # m of straight before section 1: the driver settles at the entry speed
 RUN_OUT = 40.0  # m after the last gate
 FREE_LEAD_IN = 30.0  # m before section 1 from which the least-curvature line may leave the lane-1 centre
-LINE_SPACING = 0.5  # m: sample spacing of the driver's line
+LINE_SPACING = 0.5  # m: sample spacing of the driver's line and of its learned steering table
+LEARNED_LIMIT = 3.0  # rad: the learned steering stays within ±3 rad (172 deg) of the steering wheel
 
 
 def _track(kind, vehicle, values):
@@ -41,8 +42,9 @@ def _track(kind, vehicle, values):
     return iso3888_2(w, side=values["side"], b5=values["b5"])
 
 
-def trial(kind, vehicle, values, ex, speed):
-    """One closed-loop run through the track at entry ``speed``; returns (Result, metrics row)."""
+def trial(kind, vehicle, values, ex, speed, learned=None):
+    """One closed-loop run through the track at entry ``speed`` (``learned``: the driver's learned steering
+    table (s, δ), :mod:`vdlab.driver.practice`); returns (Result, metrics row)."""
     ClosedLoop = require_closed_loop()
     from vdlab.maneuvers.closed_loop import DriverSettings
     from vdlab.sim.simulate import choose_gear
@@ -52,7 +54,7 @@ def trial(kind, vehicle, values, ex, speed):
     pts = np.column_stack((x + LEAD_IN, y))  # the run starts at x = 0, section 1 at x = LEAD_IN
     duration = (LEAD_IN + track.length + RUN_OUT) / speed
     kw = dict(path=pts, speed=speed, initial_speed=speed, duration=duration, name=f"iso{kind}_trial",
-              stop_at_path_end=True,
+              stop_at_path_end=True, learned_steering=learned,
               driver=DriverSettings(preview_time=values["preview_time"], min_preview=3.0, tau=values["driver_delay"],
                                     **_limits(values)))
     if kind == "3888-2":
@@ -106,28 +108,60 @@ def driver_line(track, vehicle, values, speed):
                 / (bm.wheelbase * bm.cornering_stiffness_rear))
     _, _, k_least = least_curvature_line(*args, 0.0, *where, **slip)
     front, rear = axle_tires(vehicle)
-    k_plan = values["line_share"] * min(front.mu_y, rear.mu_y) * G / speed ** 2  # a_y = v² κ ≤ share μ g
-    x, y, _ = widest_line(*args, max((1.0 + values["line_reserve"]) * k_least, k_plan), *where, **slip)
+    mu_g = min(front.mu_y, rear.mu_y) * G
+    k_plan = values["line_share"] * mu_g / speed ** 2  # a_y = v² κ ≤ share μ g
+    # the margin the reserve buys is given up where it would ask more than line_limit μ g of the tires,
+    # down to the least curvature itself
+    k_line = max(k_least, min(max((1.0 + values["line_reserve"]) * k_least, k_plan), values["line_limit"] * mu_g
+                              / speed ** 2))
+    x, y, _ = widest_line(*args, k_line, *where, **slip)
     return x, y
+
+
+def practised_trial(kind, vehicle, values, ex, speed, learned=None):
+    """Runs at entry ``speed`` until one passes, at most ``practice_runs`` + 1 of them, the driver's learned
+    steering updated after each failed run (:mod:`vdlab.driver.practice`); starts from ``learned`` (the table
+    of the speed before, or None). Returns (Result, row, learned table) of the last run; ``row["practice_runs"]``
+    counts the runs before it."""
+    from vdlab.driver.practice import learning_gain, practice_update
+
+    g = vehicle.data.general
+    gain = learning_gain(vehicle.data.steering.ratio, g.wheelbase, speed, values["learning_lead"],
+                         values["learning_rate"])
+    lead = speed * values["learning_lead"]
+    for runs in range(int(values["practice_runs"]) + 1):
+        result, row = trial(kind, vehicle, values, ex, speed, learned)
+        row["practice_runs"] = float(runs)
+        if row["passed"] or runs == values["practice_runs"]:
+            return result, row, learned
+        d = frame(result)
+        s_run = d["path_distance"]
+        if learned is None:
+            s_table = np.arange(0.0, s_run[-1] + 2 * lead + LINE_SPACING, LINE_SPACING)
+            learned = (s_table, np.zeros(s_table.size))
+        learned = (learned[0], practice_update(learned[0], learned[1], s_run,
+                                               d["lateral_deviation"], lead, gain,
+                                               values["learning_smoothing"], LEARNED_LIMIT))
+    raise AssertionError("unreachable: the last run returns")
 
 
 def run_search(kind):
     def runner(vehicle, values, ex):
         if not values["search"]:
-            result, row = trial(kind, vehicle, values, ex, values["speed"])
+            result, row, _ = practised_trial(kind, vehicle, values, ex, values["speed"])
             return finish(result, {**_summary(row), "max_speed_passed": row["entry_speed"] if row["passed"]
                                    else math.nan}, trials=[row])
         step, fails_max = values["speed_step"], values["max_failures"]
         if not step > 0 or fails_max < 1:
             raise InputError([Problem("speed_step" if not step > 0 else "max_failures",
                                       "expected a speed step > 0 and at least 1 failure", step)])
-        v, fails, rows, runs, best = values["search_start"], 0, [], [], None
+        v, fails, rows, runs, best, learned = values["search_start"], 0, [], [], None, None
         while fails < fails_max and v <= values["search_max"] + 1e-9:
-            result, row = trial(kind, vehicle, values, ex, v)
+            result, row, tried = practised_trial(kind, vehicle, values, ex, v, learned)
             rows.append(row)
             runs.append(result)
             if row["passed"]:
-                best, fails = len(rows) - 1, 0
+                best, fails, learned = len(rows) - 1, 0, tried  # the next speed starts from what passed
             else:
                 fails += 1
             v += step
@@ -153,7 +187,7 @@ COMMON = [
 ]
 
 
-def driver_values(preview_time, line, limits, lead_time):
+def driver_values(preview_time, line, limits, lead_time, practice_runs=0):
     """The driver's characteristic values with a maneuver's defaults (the driver is a design choice,
     not part of the standard)."""
     return [
@@ -169,7 +203,14 @@ def driver_values(preview_time, line, limits, lead_time):
         V("driver_limits", "text", limits, "the driver's lateral-acceleration and front-slip limits: the "
           "tires' peak friction and slip angle, or none", "R", ("tires", "none")),
         V("lead_time", "s", lead_time, "lead T_a of the tracking driver's feed-forward (0: the preview-point "
-          "driver)", "R")]
+          "driver)", "R"),
+        V("line_limit", "1", 0.95, "largest share of μ_y g the line's margin may ask; above it the line gives up "
+          "margin, down to the least curvature", "R"),
+        V("practice_runs", "int", practice_runs, "runs the driver may repeat at a speed after a failed one, "
+          "learning the steering from each (iterative learning; 0: one run per speed)", "R"),
+        V("learning_rate", "1", 0.5, "share γ of the last run's error the learned steering corrects", "R"),
+        V("learning_lead", "s", "0.5 s", "lead T_L: the steering at s corrects the error v T_L ahead", "R"),
+        V("learning_smoothing", "m", "1 m", "width of the zero-phase filter on the learned steering", "R")]
 
 
 # ISO 3888-1: the preview-point driver on the centreline; a short preview keeps its corner cutting
@@ -177,7 +218,7 @@ def driver_values(preview_time, line, limits, lead_time):
 DLC_DRIVER = driver_values("0.45 s", "centreline", "none", "0 s")
 # ISO 3888-2: the tracking driver at the friction limit on the planned line (tuned on the library cars'
 # speed searches: the widest contiguous range of passed speeds, see the driver's manual page)
-OBSTACLE_DRIVER = driver_values("0.35 s", "least_curvature", "tires", "0.12 s")
+OBSTACLE_DRIVER = driver_values("0.35 s", "least_curvature", "tires", "0.12 s", practice_runs=8)
 
 METRICS = [
     M("passed", "bool", "1 when every gate was passed (decisive run)"),
@@ -187,7 +228,8 @@ METRICS = [
     M("peak_steering", "rad", "largest |δ_H|"), M("peak_steering_rate", "rad/s", "largest |dδ_H/dt|"),
     M("peak_sideslip", "rad", "largest |β|"), M("peak_yaw_rate", "rad/s", "largest |ψ̇|"),
     M("margin_lane_1", "m", "smallest distance of a corner point inside lane 1 (negative: outside)"),
-    M("margin_lane_3", "m", "same for lane 3"), M("margin_lane_5", "m", "same for lane 5")]
+    M("margin_lane_3", "m", "same for lane 3"), M("margin_lane_5", "m", "same for lane 5"),
+    M("practice_runs", "1", "runs the driver repeated at the decisive speed before the decisive run")]
 
 declare("double_lane_change", "ISO 3888-1:2018 (double lane change, track)",
         "ISO 3888-1 double lane change, closed loop at a held speed; gates passed, peaks, speed search",
