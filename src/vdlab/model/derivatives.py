@@ -57,7 +57,16 @@ from vdlab.model.pack import (
     P_BUMP_STEER_QUADRATIC, P_COMPLIANCE_STEER_LATERAL, P_COMPLIANCE_CAMBER_LATERAL, P_COMPLIANCE_STEER_ALIGNING,
     P_FORCE_COMPLIANCE,
 )
-from vdlab.model.kinematics import compliance_inclination, compliance_steer, curve_change
+from vdlab.model.kinematics import compliance_inclination, compliance_steer
+from vdlab.model.kinematics import KC_CAMBER, KC_CASTER, KC_MOVEMENT, KC_TOE, KC_TRACK, compliance_camber_force, \
+    kinematic_curve
+from vdlab.model.pack import P_CAMBER_STIFFNESS, P_CASTER_GAIN, P_CASTER_GAIN_QUADRATIC, \
+    P_COMPLIANCE_CAMBER_LONGITUDINAL, P_COMPLIANCE_TOE_LONGITUDINAL, P_KINEMATIC_TABLE_OFFSET, \
+    P_KINEMATIC_TABLE_POINTS, P_KINEMATIC_TABLE_SMOOTH, P_LATERAL_COMPLIANCE, P_LONGITUDINAL_COMPLIANCE, \
+    P_STATIC_CASTER, P_STATIC_LOAD, P_TRACK_CHANGE, P_TRACK_CHANGE_QUADRATIC, P_WHEEL_MOVEMENT, \
+    P_WHEEL_MOVEMENT_QUADRATIC, P_WHEEL_PATH
+from vdlab.sim.channels import CH_CASTER, CH_HALF_TRACK_CHANGE, CH_WHEEL_MOVEMENT
+from vdlab.model.tires.common import LANE_OUT, LANES
 from vdlab.model.powertrain import CLUTCH_LOCK_TIME, DL_CLUTCH_TORQUE, DL_ENGINE_ACCEL, DL_ENGINE_TORQUE, \
     DL_NOUT, DL_WHEEL_TORQUE_FL, ENGINE_CURVE_SIZE, driveline
 from vdlab.model.state import (
@@ -163,7 +172,10 @@ W_ROAD_WIND = W_AERO + 4  # the road map's crosswind at the car, earth X, Y (2)
 W_TCS = W_ROAD_WIND + 2  # the traction control's state block (model.traction, TCS_N), set by the loop at its cycles
 W_EV_REGEN = W_TCS + TCS_N  # the motors' regenerative braking torques at the wheels, front and rear (2)
 W_EV = W_EV_REGEN + 2  # the electric drive's output block (model.electric, EV_NOUT)
-N_WORK = W_EV + EV_NOUT
+W_PATH = W_EV + EV_NOUT  # slopes of each wheel centre's path in body axes, dx/dz and dy/dz (kinematics, 4 x 2)
+W_CURVE_INCLINATION = W_PATH + 8  # ISO-W inclination change of each wheel's camber curve at its travel (4)
+W_COMPLIANCE_INCLINATION = W_CURVE_INCLINATION + 4  # inclination change of each wheel's compliances (4)
+N_WORK = W_COMPLIANCE_INCLINATION + 4
 
 
 @jit
@@ -245,11 +257,51 @@ def stage_kinematics(t, x, u_in, P, tables, work, xdot):
         work[CH_SUSPENSION_DEFLECTION + i] = z
         # the toe curve against wheel travel (kinematics.py): toe-in turns each wheel towards the centreline
         side = P[P_SIDE + i]
-        toe = curve_change(P[P_BUMP_STEER + i], P[P_BUMP_STEER_QUADRATIC + i], z)
+        toe, _ = wheel_curve(P, tables, KC_TOE, P[P_BUMP_STEER + i], P[P_BUMP_STEER_QUADRATIC + i], i, z)
         work[CH_STEER_ANGLE + i] -= side * toe
+        wheel_path(P, tables, work, i, side, z, zd)
         work[CH_TOE + i] = toe - side * P[P_STATIC_STEER + i]
         work[CH_WHEEL_SPEED + i] = x[X_OMEGA + i]
         xdot[X_ZU + i] = zd
+
+
+@jit
+def wheel_curve(P, tables, k, linear, quadratic, i, z):
+    """(change, slope) of kinematic curve ``k`` (kinematics.KC_*) of wheel i at travel z: its polynomial
+    ``linear``, ``quadratic`` or its table."""
+    j = 4 * k + i
+    return kinematic_curve(linear, quadratic, tables, int(P[P_KINEMATIC_TABLE_OFFSET + j]),
+                           int(P[P_KINEMATIC_TABLE_POINTS + j]), P[P_KINEMATIC_TABLE_SMOOTH + i], z)
+
+
+@jit
+def wheel_path(P, tables, work, i, side, z, zd):
+    """The camber, caster, track-change and longitudinal curves of wheel i at travel z, rate zd
+    (kinematics.py): the camber curve's inclination change into ``work[W_CURVE_INCLINATION + i]``, the
+    caster channel, and for a wheel on a path its centre moved by (X, s Y), its velocity by (X', s Y') ż and
+    the path's slopes into ``work[W_PATH + 2 i:+2]``."""
+    camber, _ = wheel_curve(P, tables, KC_CAMBER, P[P_CAMBER_GAIN + i], P[P_CAMBER_GAIN_QUADRATIC + i], i, z)
+    # the camber curve turns the ISO-W inclination by −s Δcamber (kinematics.py)
+    work[W_CURVE_INCLINATION + i] = -side * camber
+    caster, _ = wheel_curve(P, tables, KC_CASTER, P[P_CASTER_GAIN + i], P[P_CASTER_GAIN_QUADRATIC + i], i, z)
+    work[CH_CASTER + i] = P[P_STATIC_CASTER + i] + caster
+    if P[P_WHEEL_PATH + i] <= 0.0:
+        work[CH_HALF_TRACK_CHANGE + i] = 0.0
+        work[CH_WHEEL_MOVEMENT + i] = 0.0
+        return
+    dy, dy_dz = wheel_curve(P, tables, KC_TRACK, P[P_TRACK_CHANGE + i], P[P_TRACK_CHANGE_QUADRATIC + i], i, z)
+    dx, dx_dz = wheel_curve(P, tables, KC_MOVEMENT, P[P_WHEEL_MOVEMENT + i], P[P_WHEEL_MOVEMENT_QUADRATIC + i],
+                            i, z)
+    work[CH_HALF_TRACK_CHANGE + i] = dy
+    work[CH_WHEEL_MOVEMENT + i] = dx
+    k = W_RW + 3 * i
+    work[k] += dx
+    work[k + 1] += side * dy
+    k = W_VW + 3 * i
+    work[k] += dx_dz * zd
+    work[k + 1] += side * dy_dz * zd
+    work[W_PATH + 2 * i] = dx_dz
+    work[W_PATH + 2 * i + 1] = side * dy_dz
 
 
 @jit
@@ -314,11 +366,47 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
     p, q, r = x[X_P], x[X_Q], x[X_R]
     mode = P[P_FORCE_COMPLIANCE]  # 0 none, 1 compliance steer, 2 compliance camber as well
     for it in range(2 if mode > 0.0 else 1):
-        forces = it == 0 or mode > 1.0
+        forces = it == 0
         stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces)
         if forces:  # one call site: the kernel is compiled once
             tire_forces(tire_model, tire_p, lanes, out)
+    if mode > 1.0:
+        compliance_camber_forces(P, work, lanes)
     stage_tire_outputs(x, P, work, lanes, R, tmp2, xdot)
+    wheel_centre_compliance(P, work)
+
+
+@jit
+def compliance_camber_forces(P, work, lanes):
+    """The compliance camber's first-order change of each tire's lateral force, into its lane's output
+    (kinematics.compliance_camber_force; no second kernel evaluation)."""
+    for i in range(4):
+        d_incl = work[W_COMPLIANCE_INCLINATION + i]
+        if d_incl == 0.0:
+            continue
+        mirror = P[P_TIRE_MIRROR + i]
+        fz = work[CH_FZ + i]
+        fy = lane_output(lanes, i, OUT_FY) * mirror
+        dfy = compliance_camber_force(P[P_CAMBER_STIFFNESS + i], fz, P[P_STATIC_LOAD + i], fy,
+                                      lane_output(lanes, i, OUT_MUY), d_incl)
+        lanes[(LANE_OUT + OUT_FY) * LANES + i] += dfy * mirror
+
+
+@jit
+def wheel_centre_compliance(P, work):
+    """The wheel centres' compliances c_x, c_y [m/N] move each contact point by (c_x F_x, c_y F_y) of its
+    tire force (body axes) and add the movement to the wheel-movement channels (kinematics.py)."""
+    for i in range(4):
+        cx, cy = P[P_LONGITUDINAL_COMPLIANCE + i], P[P_LATERAL_COMPLIANCE + i]
+        if cx == 0.0 and cy == 0.0:
+            continue
+        kf = W_FB + 3 * i
+        kc = W_RC + 3 * i
+        dx, dy = cx * work[kf], cy * work[kf + 1]
+        work[kc] += dx
+        work[kc + 1] += dy
+        work[CH_WHEEL_MOVEMENT + i] += dx
+        work[CH_HALF_TRACK_CHANGE + i] += P[P_SIDE + i] * dy
 
 
 @jit
@@ -330,15 +418,21 @@ def stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces):
         nx, ny, nz = work[kn], work[kn + 1], work[kn + 2]
         ax7 = work[W_AX7 + 7 * i:W_AX7 + 7 * i + 7]
         side = P[P_SIDE + i]
-        # the camber curve against wheel travel turns the ISO-W inclination by −s Δcamber (kinematics.py)
-        d_incl = -side * curve_change(P[P_CAMBER_GAIN + i], P[P_CAMBER_GAIN_QUADRATIC + i], x[X_ZU + i])
+        # the camber curve against wheel travel (stage_kinematics, wheel_path)
+        d_incl = work[W_CURVE_INCLINATION + i]
         if it == 1:
             mirror = P[P_TIRE_MIRROR + i]
             fy, mz = lane_output(lanes, i, OUT_FY) * mirror, lane_output(lanes, i, OUT_MZ) * mirror
+            fx = lane_output(lanes, i, OUT_FX)
             d_steer = compliance_steer(P[P_COMPLIANCE_STEER_LATERAL + i], P[P_COMPLIANCE_STEER_ALIGNING + i], fy, mz)
+            # braking compliance steer and camber: toe and camber (top outwards) changes c Fx (kinematics.py)
+            d_steer -= side * P[P_COMPLIANCE_TOE_LONGITUDINAL + i] * fx
             work[CH_STEER_ANGLE + i] += d_steer
             work[CH_TOE + i] -= side * d_steer
-            d_incl += compliance_inclination(P[P_COMPLIANCE_CAMBER_LATERAL + i], fy)
+            d_compliance = compliance_inclination(P[P_COMPLIANCE_CAMBER_LATERAL + i], fy) \
+                - side * P[P_COMPLIANCE_CAMBER_LONGITUDINAL + i] * fx
+            work[W_COMPLIANCE_INCLINATION + i] = d_compliance
+            d_incl += d_compliance
         cos_incl, sin_incl = P[P_INCLINATION_COS + i], P[P_INCLINATION_SIN + i]
         if d_incl != 0.0:
             cos_incl = math.cos(P[P_STATIC_INCLINATION + i] + d_incl)
@@ -351,6 +445,9 @@ def stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces):
         vbx = x[X_U] + q * cz - r * cy
         vby = x[X_V] + r * cx - p * cz
         vbz = x[X_W] + p * cy - q * cx + x[X_ZU_DOT + i]
+        if P[P_WHEEL_PATH + i] > 0.0:  # the contact point moves along the wheel's path: (X', s Y') ż, the scrub
+            vbx += work[W_PATH + 2 * i] * x[X_ZU_DOT + i]
+            vby += work[W_PATH + 2 * i + 1] * x[X_ZU_DOT + i]
         vex = R[0] * vbx + R[1] * vby + R[2] * vbz
         vey = R[3] * vbx + R[4] * vby + R[5] * vbz
         vez = R[6] * vbx + R[7] * vby + R[8] * vbz
@@ -440,6 +537,13 @@ def stage_suspension(x, P, tables, work):
         kf = W_FB + 3 * i
         f_jack = jacking_force(P[P_SIDE + i], P[P_AXLE_SIGN + i], P[P_TRANSVERSAL_RATIO + i],
                                P[P_LONGITUDINAL_RATIO + i], work[kf], work[kf + 1])
+        path_weight = 0.0
+        if P[P_WHEEL_PATH + i] > 0.0:
+            # the wheel's path (kinematics.py): the tire force's and the unsprung weight's components along
+            # its slopes (X', s Y') are generalized forces of the travel; the tire's are the path's jacking
+            sx, sy = work[W_PATH + 2 * i], work[W_PATH + 2 * i + 1]
+            f_jack -= work[kf] * sx + work[kf + 1] * sy
+            path_weight = P[P_UNSPRUNG_MASS + i] * (g * -R[6] * sx + g * -R[7] * sy)
         work[CH_SUSPENSION_FORCE + i] = f_spring + f_damp + f_stop
         work[CH_SPRING_FORCE + i] = f_spring
         work[CH_DAMPER_FORCE + i] = f_damp
@@ -448,7 +552,7 @@ def stage_suspension(x, P, tables, work):
         work[CH_JACKING_FORCE + i] = f_jack
         s_total = f_spring + f_damp + f_stop + f_bar + f_jack
         # wheel travel: e_z·(F_tire + m_u g) - S (Kane's generalized force)
-        work[W_QZ + i] = work[kf + 2] + P[P_UNSPRUNG_MASS + i] * gbz - s_total
+        work[W_QZ + i] = work[kf + 2] + P[P_UNSPRUNG_MASS + i] * gbz - s_total + path_weight
 
 
 @jit

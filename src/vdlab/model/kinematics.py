@@ -30,6 +30,48 @@ changes the force by ∂Fy/∂γ γ_c, so the tire is evaluated once more with i
 (a relative error of c_γF ∂Fy/∂γ remains, below 1 % for any bushing in the
 typical range).
 
+Caster, track change and longitudinal wheel movement (Milliken & Milliken
+ch. 17; Dixon, *Suspension Geometry and Computation*, ch. 3 and 5): the
+caster change C(z), the half-track change Y(z) (the wheel centre's and the
+contact point's lateral movement, outwards positive) and the longitudinal
+movement X(z) (forwards positive) follow the same polynomials, or any of the
+five curves a table of the rig report (piecewise linear, or monotone cubic
+Hermite with Fritsch-Carlson slopes, Fritsch & Carlson, SIAM J. Numer. Anal.
+17, 1980; beyond the ends the end slope goes on). The wheel centre sits at
+(x₀ + X, y₀ + s Y, z₀ + z); its path's slopes X' = dX/dz and s Y' enter
+
+- the contact point's velocity, by (X' ż, s Y' ż): a wheel whose track
+  changes with travel scrubs its tire sideways in heave (lateral slip
+  velocity dy/dz ż, a tire force against it; Gillespie ch. 7, roll centre
+  and tire scrub);
+- the generalized force of the wheel travel (Kane), by F·(X', s Y', 0) of the
+  tire force F (body axes) and of the unsprung weight: the jacking of the
+  instant centres. Its small-motion equivalents are the bars'
+  (suspension.jacking_force): Y' = h_tb/l_tb, the roll centre at
+  h_rc = Y' t/2 (the line from the contact point to the front-view instant
+  centre), and X' = h_lb/l_lb at the front, −h_lb/l_lb at the rear, the
+  tangent of the anti-dive / anti-lift angle (Milliken ch. 17; Gillespie
+  ch. 7). Where a wheel has the curve, the bar's term is left out (pack).
+
+The unsprung mass keeps its vertical path in the mass matrix (its inertia
+along the tilt, m_u a X', is left out: first order in the slope times the
+unsprung mass' horizontal acceleration, under 2 % of the generalized force
+for |X'| < 0.3).
+
+The longitudinal force Fx turns the wheel by the toe change c_δX Fx and the
+camber change c_γX Fx (braking compliance steer; Gillespie ch. 6). The wheel
+centre's compliances c_x, c_y [m/N] move it by c_x Fx, c_y Fy (channels and
+contact points) and lie in series with the tire's carcass stiffness
+C_Fy = C_α/σ_y: the relaxation length becomes σ_y + C_α c_y (and σ_x + C_κ c_x),
+the tire-plus-suspension lag of Pacejka, *Tire and Vehicle Dynamics*, §7.2.
+
+The compliance camber needs no second tire evaluation: the force's change
+is its first-order term ΔFy = C_γ (Fz/Fz₀) (1 − |Fy|/(μ_y Fz)) Δγ with the
+tire's camber stiffness C_γ at the static load (pack), faded to zero at full
+sliding, where camber no longer adds force. The error against re-evaluating
+the tire is that of the slope, times ΔFy (itself c_γF C_γ of Fy, a few per
+cent at most): under 1 % of Fy in the typical range.
+
 All zero (the default) leaves the wheel with the body's camber and its static
 toe: the kernels then add nothing (x + 0.0 is x), so old files give the same
 results bit for bit.
@@ -37,9 +79,16 @@ results bit for bit.
 
 from __future__ import annotations
 
+import numpy as np
+
 from vdlab.jit import jit
 
-__all__ = ["curve_change", "compliance_steer", "compliance_inclination"]
+__all__ = ["curve_change", "compliance_steer", "compliance_inclination", "kinematic_curve", "hermite_slopes",
+           "compliance_camber_force", "KC_CAMBER", "KC_TOE", "KC_CASTER", "KC_TRACK", "KC_MOVEMENT", "KC_N"]
+
+# the kinematic curves' order (params.schema.KINEMATIC_CURVES): P's table slots of curve k at 4 k + wheel
+KC_CAMBER, KC_TOE, KC_CASTER, KC_TRACK, KC_MOVEMENT = 0, 1, 2, 3, 4
+KC_N = 5
 
 
 @jit
@@ -60,3 +109,79 @@ def compliance_inclination(per_lateral_force, fy):
     """ISO-W inclination change [rad] of a wheel under its lateral force ``fy`` [N]: −c_γF Fy (the top of
     the wheel leans towards the force for c_γF > 0)."""
     return -per_lateral_force * fy
+
+
+@jit
+def kinematic_curve(linear, quadratic, tables, offset, n, smooth, travel):
+    """(change, slope d/dz) of a kinematic curve at wheel travel ``travel`` [m]: the polynomial
+    linear z + quadratic z² where ``offset`` < 0, else the table ``tables[offset:]`` (n travel points,
+    n values, n knot slopes), piecewise linear or (``smooth``) cubic Hermite; the end slope beyond the ends."""
+    if offset < 0:
+        return curve_change(linear, quadratic, travel), linear + 2.0 * quadratic * travel
+    z0, f0, d0 = offset, offset + n, offset + 2 * n
+    if travel <= tables[z0]:
+        k = 0
+    elif travel >= tables[z0 + n - 1]:
+        k = n - 2
+    else:
+        k = 0
+        while tables[z0 + k + 1] < travel:
+            k += 1
+    za, zb = tables[z0 + k], tables[z0 + k + 1]
+    fa, fb = tables[f0 + k], tables[f0 + k + 1]
+    h = zb - za
+    if smooth <= 0.0:  # piecewise linear; the end segments go on beyond the ends
+        slope = (fb - fa) / h
+        return fa + slope * (travel - za), slope
+    if travel < za:  # beyond the first point: its knot slope goes on
+        return fa + tables[d0] * (travel - za), tables[d0]
+    if travel > zb:
+        return fb + tables[d0 + n - 1] * (travel - zb), tables[d0 + n - 1]
+    # cubic Hermite on [za, zb] (Fritsch & Carlson 1980, the basis functions h00 .. h11)
+    da, db = tables[d0 + k], tables[d0 + k + 1]
+    t = (travel - za) / h
+    t2, t3 = t * t, t * t * t
+    value = (2 * t3 - 3 * t2 + 1) * fa + (t3 - 2 * t2 + t) * h * da + (-2 * t3 + 3 * t2) * fb + (t3 - t2) * h * db
+    slope = ((6 * t2 - 6 * t) * fa + (3 * t2 - 4 * t + 1) * h * da + (6 * t - 6 * t2) * fb
+             + (3 * t2 - 2 * t) * h * db) / h
+    return value, slope
+
+
+def hermite_slopes(travel, values, smooth: bool) -> np.ndarray:
+    """Knot slopes of a kinematic table: Fritsch-Carlson's monotone ones (the shape-preserving cubic of
+    SciPy's PchipInterpolator, three-point end formula) for ``smooth``, else the secants (unused by the
+    piecewise-linear kernel, kept for the layout)."""
+    z, f = np.asarray(travel, dtype=float), np.asarray(values, dtype=float)
+    h = np.diff(z)
+    delta = np.diff(f) / h
+    d = np.zeros(len(z))
+    if not smooth or len(z) == 2:
+        d[:-1] = delta
+        d[-1] = delta[-1]
+        return d
+    for k in range(1, len(z) - 1):  # weighted harmonic mean of the secants, 0 at a local extremum
+        if delta[k - 1] * delta[k] > 0.0:
+            w1, w2 = 2 * h[k] + h[k - 1], h[k] + 2 * h[k - 1]
+            d[k] = (w1 + w2) / (w1 / delta[k - 1] + w2 / delta[k])
+    for k, (i0, i1) in ((0, (0, 1)), (-1, (-1, -2))):  # non-centred three-point ends, kept shape-preserving
+        h0, h1, m0, m1 = h[i0], h[i1], delta[i0], delta[i1]
+        e = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+        if e * m0 <= 0.0:
+            e = 0.0
+        elif m0 * m1 <= 0.0 and abs(e) > 3 * abs(m0):
+            e = 3 * m0
+        d[k] = e
+    return d
+
+
+@jit
+def compliance_camber_force(camber_stiffness, fz, fz0, fy, mu_y, d_inclination):
+    """First-order change [N] of a tire's lateral force under an inclination change ``d_inclination`` [rad]
+    (ISO-W): C_γ (Fz/Fz₀) (1 − |Fy|/(μ_y Fz)) Δγ, the camber stiffness at the static load scaled with the
+    load and faded to zero at full sliding (module docstring)."""
+    if fz <= 0.0 or fz0 <= 0.0:
+        return 0.0
+    fade = 1.0 - abs(fy) / (mu_y * fz) if mu_y > 0.0 else 0.0
+    if fade <= 0.0:
+        return 0.0
+    return camber_stiffness * (fz / fz0) * fade * d_inclination

@@ -31,7 +31,7 @@ import numpy as np
 from vdlab.model.electric import ED_N
 from vdlab.model.powertrain import ENGINE_CURVE_SIZE, pack_full_load_curve
 from vdlab.model.state import N_WHEELS, WHEELS
-from vdlab.model.tires.common import OUT_KXK, OUT_KYA, OUT_MUX, OUT_MUY, OUT_SIGMA_X, OUT_SIGMA_Y, \
+from vdlab.model.tires.common import OUT_FY, OUT_KXK, OUT_KYA, OUT_MUX, OUT_MUY, OUT_SIGMA_X, OUT_SIGMA_Y, \
     TIRE_NPAR
 from vdlab.params.derived import G, drag_line, tire_values
 
@@ -171,6 +171,24 @@ _LAYOUT = (
     ("electric", 1, "-", "1 = electric drive (model.electric) instead of engine and gearbox"),
     ("electric_drive", ED_N, "-", "electric-drive block: motor envelope and losses, reduction, battery, regeneration "
      "(model.electric ED_* layout)"),
+    ("static_caster", 4, "rad", "static caster angle (top of the steering axis rearwards positive)"),
+    ("caster_gain", 4, "rad/m", "caster change per wheel travel"),
+    ("caster_gain_quadratic", 4, "rad/m^2", "quadratic term of the caster curve"),
+    ("track_change", 4, "1", "half-track change per wheel travel, outwards positive"),
+    ("track_change_quadratic", 4, "1/m", "quadratic term of the half-track change"),
+    ("wheel_movement", 4, "1", "longitudinal wheel-centre movement per wheel travel, forwards positive"),
+    ("wheel_movement_quadratic", 4, "1/m", "quadratic term of the longitudinal wheel-centre movement"),
+    ("kinematic_table_offset", 20, "-", "offset in tables of curve k's table of wheel i at 4 k + i (travel, values, "
+     "slopes; kinematics.KC_* curve order), -1 = its polynomial"),
+    ("kinematic_table_points", 20, "-", "number of points of each kinematic table"),
+    ("kinematic_table_smooth", 4, "-", "1 = the wheel's tables are monotone cubics, 0 = piecewise linear"),
+    ("compliance_toe_longitudinal", 4, "rad/N", "toe change per longitudinal tire force (toe-in positive)"),
+    ("compliance_camber_longitudinal", 4, "rad/N", "camber change per longitudinal tire force (top outwards)"),
+    ("lateral_compliance", 4, "m/N", "lateral wheel-centre movement per lateral tire force"),
+    ("longitudinal_compliance", 4, "m/N", "longitudinal wheel-centre movement per longitudinal tire force"),
+    ("camber_stiffness", 4, "N/rad", "the tire's dFy/dγ at the static load, straight running (compliance camber's "
+     "force correction, kinematics.compliance_camber_force)"),
+    ("wheel_path", 4, "-", "1 = the wheel centre moves along a track change or longitudinal curve"),
 )
 
 
@@ -351,6 +369,57 @@ def _pack_electric(ed, der, P, put, tables) -> None:
             P[P_WHEEL_INERTIA + w] += 0.5 * ed.reduction_ratio ** 2 * ed.rotor_inertia  # noqa: F821
 
 
+def _has_curve(sp, curve) -> bool:
+    """Whether a suspension corner gives kinematic curve ``curve`` (params.schema.KINEMATIC_CURVES)."""
+    from vdlab.params.schema import KINEMATIC_CURVES
+
+    _c, table, linear, quadratic, _limit, _unit = next(c for c in KINEMATIC_CURVES if c[0] == curve)
+    return getattr(sp, table) is not None or getattr(sp, linear) != 0.0 or getattr(sp, quadratic) != 0.0
+
+
+def _pack_kc_curves(sp, w, put, P, tables, tire_point, tm, fz0, r0, pressure):
+    """The rest of the K&C data of wheel ``w`` (kinematics.py): caster, track change and wheel movement, the
+    kinematic tables, the longitudinal-force and wheel-centre compliances, the camber stiffness."""
+    from vdlab.model.kinematics import KC_N, hermite_slopes
+    from vdlab.params.schema import KINEMATIC_CURVES
+
+    assert len(KINEMATIC_CURVES) == KC_N
+    put("static_caster", sp.static_caster, w)
+    put("caster_gain", sp.caster_gain, w)
+    put("caster_gain_quadratic", sp.caster_gain_quadratic, w)
+    put("track_change", sp.track_change, w)
+    put("track_change_quadratic", sp.track_change_quadratic, w)
+    put("wheel_movement", sp.longitudinal_wheel_movement, w)
+    put("wheel_movement_quadratic", sp.longitudinal_wheel_movement_quadratic, w)
+    smooth = sp.kinematic_table_interpolation == "smooth"
+    put("kinematic_table_smooth", 1.0 if smooth else 0.0, w)
+    for k, (_c, table, _lin, _quad, _limit, _unit) in enumerate(KINEMATIC_CURVES):
+        values = getattr(sp, table)
+        if values is None:
+            put("kinematic_table_offset", -1.0, 4 * k + w)
+            continue
+        put("kinematic_table_offset", len(tables), 4 * k + w)
+        put("kinematic_table_points", len(values), 4 * k + w)
+        travel = sp.kinematic_table_travel
+        tables += list(travel) + list(values) + list(hermite_slopes(travel, values, smooth))
+    put("compliance_toe_longitudinal", sp.longitudinal_force_compliance_steer, w)
+    put("compliance_camber_longitudinal", sp.longitudinal_force_compliance_camber, w)
+    put("lateral_compliance", sp.lateral_compliance, w)
+    put("longitudinal_compliance", sp.longitudinal_compliance, w)
+    if sp.longitudinal_force_compliance_camber != 0.0:
+        put("force_compliance", 2.0)
+    elif sp.longitudinal_force_compliance_steer != 0.0:
+        put("force_compliance", max(1.0, P[_P_INDEX["force_compliance"]]))
+    # the tire's camber stiffness dFy/dγ at the static load, straight running: a central difference over
+    # ±0.01 rad (the linear range of every model here; the compliance camber's force correction)
+    if (sp.lateral_force_compliance_camber, sp.longitudinal_force_compliance_camber) == (0.0, 0.0):
+        return
+    h = 0.01
+    vx = 10.0
+    fy = [tire_point(tm.model_id, tm.p, fz0, 0.0, 0.0, g, vx, vx / r0, pressure, 1.0)[OUT_FY] for g in (-h, h)]
+    put("camber_stiffness", (fy[1] - fy[0]) / (2 * h), w)
+
+
 def pack_vehicle(vehicle) -> VehicleModel:
     """Pack a validated :class:`vdlab.Vehicle` into a :class:`VehicleModel`."""
     from vdlab.model.contact import flat_road
@@ -418,6 +487,8 @@ def pack_vehicle(vehicle) -> VehicleModel:
         out = tire_point(tm.model_id, tm.p, fz0[w], 0.0, 0.0, 0.0, 10.0, 10.0 / r0, pressure, 1.0)
         corner_mass = fz0[w] / G
         sx, sy = max(out[OUT_SIGMA_X], 1e-3), max(out[OUT_SIGMA_Y], 1e-3)
+        # the wheel centre's compliance in series with the tire's carcass: σ + C c (kinematics.py)
+        sx, sy = sx + abs(out[OUT_KXK]) * sp.longitudinal_compliance, sy + abs(out[OUT_KYA]) * sp.lateral_compliance
         put("relaxation_x", sx, w)
         put("relaxation_y", sy, w)
         put("lowspeed_damping_x", 2.0 * np.sqrt(abs(out[OUT_KXK]) / sx * tp.wheel_inertia / r0 ** 2), w)
@@ -436,8 +507,11 @@ def pack_vehicle(vehicle) -> VehicleModel:
         put("bump_clearance", sp.bump_stop_clearance, w)
         put("rebound_clearance", sp.rebound_stop_clearance, w)
         put("stop_stiffness", sp.bump_stop_stiffness, w)
-        put("transversal_ratio", sp.transversal_bar_height / sp.transversal_bar_length, w)
-        put("longitudinal_ratio", sp.longitudinal_bar_height / sp.longitudinal_bar_length, w)
+        # a track change or longitudinal curve replaces its bar's jacking (kinematics.py, the schema's words)
+        track_curve, movement_curve = _has_curve(sp, "track_change"), _has_curve(sp, "wheel_movement")
+        put("transversal_ratio", 0.0 if track_curve else sp.transversal_bar_height / sp.transversal_bar_length, w)
+        put("longitudinal_ratio",
+            0.0 if movement_curve else sp.longitudinal_bar_height / sp.longitudinal_bar_length, w)
         put("damper_offset", len(tables), w)
         put("damper_points", len(sp.damper_velocity), w)
         tables += list(sp.damper_velocity) + list(sp.damper_force)
@@ -452,6 +526,8 @@ def pack_vehicle(vehicle) -> VehicleModel:
             put("force_compliance", 2.0)
         elif (sp.lateral_force_compliance_steer, sp.aligning_moment_compliance_steer) != (0.0, 0.0):
             put("force_compliance", max(1.0, P[_P_INDEX["force_compliance"]]))
+        _pack_kc_curves(sp, w, put, P, tables, tire_point, tm, fz0[w], r0, pressure)
+        put("wheel_path", 1.0 if track_curve or movement_curve else 0.0, w)
     put("lowspeed_limit", 1.0)
     # sprung-mass inertia about its CG: remove the unsprung point masses and shift the axis
     J_G = np.array([[gen.roll_inertia, -gen.product_inertia_xy, -gen.product_inertia_xz],

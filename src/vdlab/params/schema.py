@@ -106,6 +106,54 @@ def inertia_tensor(general: General) -> np.ndarray:
     ])
 
 
+# The kinematic curves against wheel travel, declared once (model.kinematics reads them in this order):
+# (curve, its table, its polynomial's linear and quadratic terms, |slope| limit of a table [unit/m], unit)
+KINEMATIC_CURVES = (
+    ("camber", "camber_table", "camber_gain", "camber_gain_quadratic", 10.0, "rad"),
+    ("toe", "toe_table", "bump_steer", "bump_steer_quadratic", 5.0, "rad"),
+    ("caster", "caster_table", "caster_gain", "caster_gain_quadratic", 10.0, "rad"),
+    ("track_change", "track_change_table", "track_change", "track_change_quadratic", 2.0, "m"),
+    ("wheel_movement", "wheel_movement_table", "longitudinal_wheel_movement",
+     "longitudinal_wheel_movement_quadratic", 2.0, "m"),
+)
+
+
+def kinematic_table_problems(sp) -> list:
+    """What is wrong with a suspension's kinematic tables (one line each: field, value, what was expected)."""
+    problems = []
+    travel = sp.kinematic_table_travel
+    given = [c for c in KINEMATIC_CURVES if getattr(sp, c[1]) is not None]
+    if travel is None:
+        problems += [f"{c[1]} needs kinematic_table_travel, the wheel travel points of the table" for c in given]
+        return problems
+    z = np.asarray(travel)
+    if not given:
+        problems.append("kinematic_table_travel is given but no *_table (camber_table, toe_table, caster_table, "
+                        "track_change_table, wheel_movement_table) uses it")
+    if np.any(np.diff(z) <= 0):
+        return problems + [f"kinematic_table_travel must be strictly increasing, got {list(z)} m"]
+    if not z[0] <= 0.0 <= z[-1]:
+        problems.append(f"kinematic_table_travel must span the design position 0, got {z[0]:g} to {z[-1]:g} m")
+    for _curve, table, linear, quadratic, slope_limit, unit in given:
+        f = np.asarray(getattr(sp, table))
+        if len(f) != len(z):
+            problems.append(f"{table} has {len(f)} points but kinematic_table_travel has {len(z)}")
+            continue
+        if getattr(sp, linear) != 0.0 or getattr(sp, quadratic) != 0.0:
+            problems.append(f"{table} and {linear}/{quadratic} both give the curve: expected one of them "
+                            f"(got {linear} = {getattr(sp, linear):g}, {quadratic} = {getattr(sp, quadratic):g})")
+        if z[0] <= 0.0 <= z[-1]:
+            at0 = float(np.interp(0.0, z, f))
+            if abs(at0) > 1e-6:  # a micro-radian / micrometre: a rounding of the report, not a static offset
+                problems.append(f"{table}: got {at0:g} {unit} at zero travel, expected 0 (the table gives the "
+                                "change from the design position; the static value is a setting of its own)")
+        slopes = np.diff(f) / np.diff(z)
+        if np.any(np.abs(slopes) > slope_limit):
+            problems.append(f"{table}: got a slope of {slopes[np.argmax(np.abs(slopes))]:g} {unit}/m, expected "
+                            f"at most {slope_limit:g} {unit}/m in magnitude (a wrong unit or travel column?)")
+    return problems
+
+
 class SuspensionAxle(Section):
     """Suspension of one corner, given per axle."""
 
@@ -117,13 +165,15 @@ class SuspensionAxle(Section):
     damper_force: curve("N", "Damper curve: force at each velocity point, same sign as the velocity",
                         min_length=2, limits=(-1e6, 1e6))  # 100 t: beyond any road-vehicle damper
     longitudinal_bar_height: quantity("m", "Height above the ground of the body-side pivot of the "
-                                      "longitudinal bar (pitch pole); sets anti-dive / anti-squat",
+                                      "longitudinal bar (pitch pole); sets anti-dive / anti-squat (ignored where "
+                                      "longitudinal_wheel_movement or wheel_movement_table is given)",
                                       default=0.0, typical=(0.0, 0.5), ge=0)
     longitudinal_bar_length: quantity("m", "Horizontal distance from the wheel centre to the body-side pivot "
                                       "of the longitudinal bar, towards the vehicle centre", default=1.0,
                                       typical=(0.3, 5.0), gt=0)
     transversal_bar_height: quantity("m", "Height above the ground of the body-side pivot of the transversal "
-                                     "bar; with its lateral position it sets the roll centre height",
+                                     "bar; with its lateral position it sets the roll centre height (its jacking is "
+                                     "ignored where track_change or track_change_table is given)",
                                      typical=(0.0, 0.6), ge=0)
     transversal_bar_length: quantity("m", "Lateral distance from the tire contact point to the body-side "
                                      "pivot of the transversal bar (swing-arm length, towards the centre)",
@@ -172,6 +222,74 @@ class SuspensionAxle(Section):
                                                "compliance at the road wheel)", default=0.0,
                                                typical=(0.0, 2e-4), ge=0,
                                                limits=(0.0, 1e-2))  # 0.6 deg per N m: a broken linkage
+    # the rest of the K&C data (kinematics.py): caster, track and wheelbase change against wheel travel,
+    # compliance under the longitudinal force and of the wheel centre; zero (the default) changes nothing
+    static_caster: quantity("rad", "Static caster angle of the steering axis, positive with its top rearwards "
+                            "(reported in the caster channel with the caster curve's change)", default=0.0,
+                            typical=(0.0, 0.15), limits=(-0.3, 0.5))  # 29 deg: beyond any road vehicle
+    caster_gain: quantity("rad/m", "Caster change per unit wheel travel in bump, dcaster/dz (positive: the "
+                          "axis' top moves rearwards in bump)", default=0.0, typical=(-0.5, 0.5),
+                          limits=(-10.0, 10.0))  # 5.7 deg per 10 mm: beyond any road suspension
+    caster_gain_quadratic: quantity("rad/m^2", "Quadratic term of the caster curve: caster change "
+                                    "caster_gain z + caster_gain_quadratic z² at wheel travel z", default=0.0,
+                                    typical=(-10.0, 10.0), limits=(-500.0, 500.0))
+    track_change: quantity("1", "Half-track change per unit wheel travel in bump, dy/dz (lateral movement of "
+                           "the wheel centre and contact point, positive outwards). It scrubs the tire "
+                           "(lateral slip velocity dy/dz ż) and sets the roll centre height dy/dz t/2 "
+                           "(Milliken ch. 17): where it is given (or track_change_table) it replaces the "
+                           "transversal bar's jacking, which is then ignored", default=0.0, typical=(-0.2, 0.4),
+                           limits=(-2.0, 2.0))  # a 63 deg swing arm: beyond any road suspension
+    track_change_quadratic: quantity("1/m", "Quadratic term of the half-track change: track_change z + "
+                                     "track_change_quadratic z² at wheel travel z", default=0.0,
+                                     typical=(-5.0, 5.0), limits=(-100.0, 100.0))
+    longitudinal_wheel_movement: quantity("1", "Longitudinal movement of the wheel centre and contact point per "
+                                          "unit wheel travel in bump, dx/dz, positive forwards: the side-view "
+                                          "swing arm's slope, tan of the anti-dive (front) or anti-lift/anti-"
+                                          "squat (rear, negative) angle (Milliken ch. 17; Gillespie ch. 7). "
+                                          "Where it is given (or wheel_movement_table) it replaces the "
+                                          "longitudinal bar, which is then ignored", default=0.0,
+                                          typical=(-0.3, 0.3), limits=(-2.0, 2.0))
+    longitudinal_wheel_movement_quadratic: quantity("1/m", "Quadratic term of the longitudinal wheel movement: "
+                                                    "longitudinal_wheel_movement z + ..._quadratic z²",
+                                                    default=0.0, typical=(-5.0, 5.0), limits=(-100.0, 100.0))
+    kinematic_table_travel: curve("m", "Wheel travel points of the kinematic tables (positive in bump, "
+                                  "increasing, through the design position 0), as a K&C rig report lists "
+                                  "them; each *_table below gives one curve's change at these points instead "
+                                  "of its polynomial", optional=True, default=None, min_length=2,
+                                  limits=(-0.3, 0.3))  # a rig's stroke is about ±0.1 m
+    camber_table: curve("rad", "Camber change at each kinematic_table_travel point (top outwards positive, "
+                        "0 at zero travel), instead of camber_gain", optional=True, default=None, min_length=2,
+                        limits=(-0.2, 0.2))
+    toe_table: curve("rad", "Toe change at each kinematic_table_travel point (toe-in positive, 0 at zero "
+                     "travel), instead of bump_steer", optional=True, default=None, min_length=2,
+                     limits=(-0.1, 0.1))
+    caster_table: curve("rad", "Caster change at each kinematic_table_travel point (0 at zero travel), instead "
+                        "of caster_gain", optional=True, default=None, min_length=2, limits=(-0.3, 0.3))
+    track_change_table: curve("m", "Half-track change at each kinematic_table_travel point (outwards positive, "
+                              "0 at zero travel), instead of track_change", optional=True, default=None,
+                              min_length=2, limits=(-0.1, 0.1))
+    wheel_movement_table: curve("m", "Longitudinal wheel-centre movement at each kinematic_table_travel point "
+                                "(forwards positive, 0 at zero travel), instead of longitudinal_wheel_movement",
+                                optional=True, default=None, min_length=2, limits=(-0.1, 0.1))
+    kinematic_table_interpolation: choice("Interpolation of the kinematic tables: 'linear' (piecewise linear) or "
+                                          "'smooth' (monotone cubic, Fritsch-Carlson: a continuous slope and no "
+                                          "overshoot between the points); beyond the ends the end slope goes on",
+                                          ("linear", "smooth"), default="linear")
+    longitudinal_force_compliance_steer: quantity("rad/N", "Toe change of the wheel per unit longitudinal tire "
+                                                  "force (toe-in positive for a forward force: a wheel that "
+                                                  "toes in under braking has a negative value)", default=0.0,
+                                                  typical=(-5e-6, 5e-6), limits=(-1e-4, 1e-4))
+    longitudinal_force_compliance_camber: quantity("rad/N", "Camber change of the wheel per unit longitudinal "
+                                                   "tire force (top outwards positive for a forward force)",
+                                                   default=0.0, typical=(-3e-6, 3e-6), limits=(-1e-4, 1e-4))
+    lateral_compliance: quantity("m/N", "Lateral movement of the wheel centre per unit lateral tire force, "
+                                 "towards the force (bushings); in series with the tire's lateral stiffness it "
+                                 "lengthens the relaxation length by C_alpha times it", default=0.0,
+                                 typical=(0.0, 1.5e-6), ge=0, limits=(0.0, 1e-4))  # 100 mm per kN: no link
+    longitudinal_compliance: quantity("m/N", "Longitudinal movement of the wheel centre per unit longitudinal "
+                                      "tire force, in its direction (the recession bushings); in series with "
+                                      "the tire it lengthens the longitudinal relaxation length by C_kappa times "
+                                      "it", default=0.0, typical=(0.0, 5e-6), ge=0, limits=(0.0, 1e-4))
     bump_stop_clearance: quantity("m", "Wheel travel in bump from the static position to the bump stop",
                                   typical=(0.04, 0.12), gt=0)
     rebound_stop_clearance: quantity("m", "Wheel travel in rebound from the static position to the rebound "
@@ -196,6 +314,7 @@ class SuspensionAxle(Section):
         if any(b is not None for b in bar) and any(b is None for b in bar):
             problems.append("an anti-roll bar needs all of anti_roll_bar_lever, anti_roll_bar_length, "
                             "anti_roll_bar_shear_modulus and anti_roll_bar_polar_moment (or none of them)")
+        problems += kinematic_table_problems(self)
         if problems:
             raise ValueError("\n".join(problems))  # one problem a line
         return self

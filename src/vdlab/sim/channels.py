@@ -199,6 +199,12 @@ _PER_WHEEL = (
      "wheel's brake torque capacity over its full-pedal torque)", "actuators"),
     ("tcs_pressure", "1", "control", "Brake pressure the traction control builds at the wheel, as a fraction of "
      "the full-pedal pressure (after its actuator lag)", "actuators"),
+    ("caster", "rad", "suspension", "Caster angle of the steering axis: static caster plus the caster curve's "
+     "change with wheel travel (top rearwards positive)", "kinematics"),
+    ("half_track_change", "m", "suspension", "Lateral movement of the wheel centre from the design position, "
+     "outwards positive: the track-change curve against travel plus the lateral compliance", "tires"),
+    ("wheel_movement", "m", "suspension", "Longitudinal movement of the wheel centre from the design position, "
+     "forwards positive: the longitudinal curve against travel plus the longitudinal compliance", "tires"),
 )
 
 
