@@ -1,4 +1,4 @@
-"""A virtual K&C rig: bounce, roll and lateral-force tests on the vehicle model itself.
+"""A virtual K&C rig: bounce, roll, lateral-force and longitudinal-force tests on the vehicle model itself.
 
 Like a kinematics-and-compliance test rig (Milliken & Milliken, *Race Car Vehicle Dynamics*, ch. 17;
 Gillespie, *Fundamentals of Vehicle Dynamics*, ch. 6 for roll steer and compliance steer), the rig holds
@@ -9,7 +9,9 @@ central differences of the wheels' camber and toe channels:
 bounce
     all four wheels travel by ±``travel`` (and 0) against the level body: camber and toe change per
     travel (camber positive top outwards, toe positive toe-in), the linear term (z⁺ − z⁻)/2h and the
-    quadratic one (z⁺ − 2 z⁰ + z⁻)/2h²; exact for the model's polynomial curves up to round-off.
+    quadratic one (z⁺ − 2 z⁰ + z⁻)/2h²; exact for the model's polynomial curves up to round-off. The same
+    for the caster, the half-track change and the longitudinal wheel movement (kinematics.py). A curve given
+    as a table is measured the same way: its slope and curvature about the design position.
 roll
     the body rolls by ±``roll`` with the wheels kept on the ground (travel ∓ s t φ/2): the roll camber
     (inclination to the ground per body roll, ISO-W: 1 for a wheel that keeps the body's camber) and the
@@ -20,7 +22,15 @@ lateral force
     pneumatic trails separate c_δF and c_δM) and their camber change against the lateral force. A tire
     whose aligning moment is proportional to its side force (the Dugoff tire's constant trail) cannot
     tell the two apart (nor one without an aligning moment): the rig then gives the effective
-    c_δF + c_δM Mz/Fy and NaN for c_δM.
+    c_δF + c_δM Mz/Fy and NaN for c_δM. The wheel centre's lateral movement per force gives the lateral
+    compliance [m/N]; the jacking force per force the roll centre height h_rc = (t/2) (−s ΔF_jack/ΔFy), of
+    the transversal bar or the track-change curve alike (kinematics.py: both are the slope dy/dz).
+longitudinal force (braking and traction)
+    at ``speed`` the tires' longitudinal deflection states are set to the slips ±``slip_ratio`` (traction
+    and braking): the toe and camber changes per longitudinal force (braking compliance steer and camber),
+    the wheel centre's longitudinal movement per force [m/N], and from the jacking force per force the
+    side-view swing arm's slope −ΔF_jack/ΔFx = dx/dz, its angle the anti-dive (front) or anti-lift / anti-
+    squat (rear, negative) angle (Milliken ch. 17; Gillespie ch. 7), of the longitudinal bar or the curve.
 
 The kinematic tests (bounce, roll) run with the pads free laterally, as on a rig: no tire force reaches
 the compliances (the model's compliance pass is off for them). The compliance angles answer the force
@@ -47,6 +57,7 @@ ROLL_RANGE = (1e-4, 0.1)  # rad: half-stroke of the roll test (5.7 deg, beyond a
 SLIP_RANGE = (1e-3, 0.2)  # rad: slip angles of the lateral-force test (past the tire's peak, no compliance test)
 SEPARABLE = 1e-3  # relative determinant below which the two loadings' trails are taken as equal
 SPEED_RANGE = (2.0, 100.0)  # m/s: the lateral-force test above the tires' low-speed damping (1 m/s)
+SLIP_RATIO_RANGE = (1e-3, 0.1)  # the longitudinal-force test's slip: the linear range of a car tire (peak 0.1-0.15)
 
 
 def _within(name, value, bounds, unit):
@@ -63,7 +74,12 @@ class KcRig:
     camber_gain [rad/m], camber_gain_quadratic [rad/m²], bump_steer [rad/m], bump_steer_quadratic [rad/m²]
     (bounce); roll_camber [-] (ISO-W inclination per body roll), roll_steer [-] (ε = −dδ/dφ) (roll);
     lateral_force_compliance_steer [rad/N], lateral_force_compliance_camber [rad/N],
-    aligning_moment_compliance_steer [rad/(N m)] (lateral force). Each a tuple of four floats.
+    aligning_moment_compliance_steer [rad/(N m)] (lateral force). caster_gain [rad/m], caster_gain_quadratic
+    [rad/m²], track_change [1], track_change_quadratic [1/m], longitudinal_wheel_movement [1],
+    longitudinal_wheel_movement_quadratic [1/m] (bounce); lateral_compliance [m/N], roll_centre_height [m]
+    (lateral force); longitudinal_force_compliance_steer [rad/N] (toe-in per forward force),
+    longitudinal_force_compliance_camber [rad/N], longitudinal_compliance [m/N], side_view_angle [rad]
+    (atan dx/dz, the anti-dive / anti-squat angle) (longitudinal force). Each a tuple of four floats.
     """
 
     camber_gain: tuple
@@ -75,14 +91,32 @@ class KcRig:
     lateral_force_compliance_steer: tuple
     lateral_force_compliance_camber: tuple
     aligning_moment_compliance_steer: tuple
+    caster_gain: tuple
+    caster_gain_quadratic: tuple
+    track_change: tuple
+    track_change_quadratic: tuple
+    longitudinal_wheel_movement: tuple
+    longitudinal_wheel_movement_quadratic: tuple
+    lateral_compliance: tuple
+    roll_centre_height: tuple
+    longitudinal_force_compliance_steer: tuple
+    longitudinal_force_compliance_camber: tuple
+    longitudinal_compliance: tuple
+    side_view_angle: tuple
 
     def rows(self):
         """(name, unit, FL, FR, RL, RR) for a table."""
-        units = {"camber_gain": "rad/m", "camber_gain_quadratic": "rad/m^2", "bump_steer": "rad/m",
-                 "bump_steer_quadratic": "rad/m^2", "roll_camber": "1", "roll_steer": "1",
-                 "lateral_force_compliance_steer": "rad/N", "lateral_force_compliance_camber": "rad/N",
-                 "aligning_moment_compliance_steer": "rad/(N*m)"}
-        return [(f.name, units[f.name], *getattr(self, f.name)) for f in dataclasses.fields(self)]
+        return [(f.name, UNITS[f.name], *getattr(self, f.name)) for f in dataclasses.fields(self)]
+
+
+UNITS = {"camber_gain": "rad/m", "camber_gain_quadratic": "rad/m^2", "bump_steer": "rad/m",
+         "bump_steer_quadratic": "rad/m^2", "roll_camber": "1", "roll_steer": "1",
+         "lateral_force_compliance_steer": "rad/N", "lateral_force_compliance_camber": "rad/N",
+         "aligning_moment_compliance_steer": "rad/(N*m)", "caster_gain": "rad/m", "caster_gain_quadratic": "rad/m^2",
+         "track_change": "1", "track_change_quadratic": "1/m", "longitudinal_wheel_movement": "1",
+         "longitudinal_wheel_movement_quadratic": "1/m", "lateral_compliance": "m/N", "roll_centre_height": "m",
+         "longitudinal_force_compliance_steer": "rad/N", "longitudinal_force_compliance_camber": "rad/N",
+         "longitudinal_compliance": "m/N", "side_view_angle": "rad"}
 
 
 def _channels(model, x, u):
@@ -93,20 +127,24 @@ def _channels(model, x, u):
     return work[:N_CHANNELS].copy()
 
 
-def kc_rig(vehicle, travel: float = 0.02, roll: float = 0.02, slips=(0.01, 0.06), speed: float = 20.0) -> KcRig:
-    """Run the bounce, roll and lateral-force tests on ``vehicle`` (see the module).
+def kc_rig(vehicle, travel: float = 0.02, roll: float = 0.02, slips=(0.01, 0.06), speed: float = 20.0,
+           slip_ratio: float = 0.01) -> KcRig:
+    """Run the bounce, roll, lateral-force and longitudinal-force tests on ``vehicle`` (see the module).
 
     ``travel`` [m] and ``roll`` [rad]: half-strokes of the bounce and roll tests; ``slips`` [rad]: the two
-    slip angles of the lateral-force test; ``speed`` [m/s] of the lateral-force test.
+    slip angles of the lateral-force test; ``speed`` [m/s] of the force tests; ``slip_ratio`` [-]: the
+    longitudinal-force test's slip, in braking and in traction.
     """
     from vdlab.model.equilibrium import default_inputs, initial_state
-    from vdlab.model.pack import P_FORCE_COMPLIANCE, P_RELAXATION_Y, P_SIDE, P_WHEEL_Y, pack_vehicle
-    from vdlab.model.state import X_ROLL, X_TIRE_V, X_ZU
+    from vdlab.model.pack import P_FORCE_COMPLIANCE, P_RELAXATION_X, P_RELAXATION_Y, P_SIDE, P_STATIC_CASTER, \
+        P_WHEEL_Y, pack_vehicle
+    from vdlab.model.state import X_ROLL, X_TIRE_U, X_TIRE_V, X_ZU
     from vdlab.sim.channels import channel_index as ci
 
     h = _within("travel", travel, TRAVEL_RANGE, "m")
     phi = _within("roll", roll, ROLL_RANGE, "rad")
     v = _within("speed", speed, SPEED_RANGE, "m/s")
+    kappa = _within("slip_ratio", slip_ratio, SLIP_RATIO_RANGE, "")
     if len(slips) != 2:
         raise InputError([Problem("slips", f"got {slips!r}, expected two slip angles", slips)])
     a1, a2 = (_within("slips", s, SLIP_RANGE, "rad") for s in slips)
@@ -127,6 +165,12 @@ def kc_rig(vehicle, travel: float = 0.02, roll: float = 0.02, slips=(0.01, 0.06)
     steer = [ci(f"steer_angle_{w}") for w in ("fl", "fr", "rl", "rr")]
     fy = [ci(f"fy_{w}") for w in ("fl", "fr", "rl", "rr")]
     mz = [ci(f"mz_{w}") for w in ("fl", "fr", "rl", "rr")]
+    fx = [ci(f"fx_{w}") for w in ("fl", "fr", "rl", "rr")]
+    caster = [ci(f"caster_{w}") for w in ("fl", "fr", "rl", "rr")]
+    half_track = [ci(f"half_track_change_{w}") for w in ("fl", "fr", "rl", "rr")]
+    movement = [ci(f"wheel_movement_{w}") for w in ("fl", "fr", "rl", "rr")]
+    jack = [ci(f"jacking_force_{w}") for w in ("fl", "fr", "rl", "rr")]
+    half_tracks = [vehicle.data.general.track_front / 2] * 2 + [vehicle.data.general.track_rear / 2] * 2
 
     # bounce: every wheel at travel z against the level body
     bounce = []
@@ -136,6 +180,9 @@ def kc_rig(vehicle, travel: float = 0.02, roll: float = 0.02, slips=(0.01, 0.06)
         bounce.append(_channels(free, x, u))
     camber = [[-side[i] * ch[incl[i]] for i in wheels] for ch in bounce]  # camber positive top outwards
     toes = [[ch[toe[i]] for i in wheels] for ch in bounce]
+    casters = [[ch[caster[i]] - model.P[P_STATIC_CASTER + i] for i in wheels] for ch in bounce]
+    tracks = [[ch[half_track[i]] for i in wheels] for ch in bounce]
+    movements = [[ch[movement[i]] for i in wheels] for ch in bounce]
 
     def linear(c):
         return tuple((c[2][i] - c[0][i]) / (2 * h) for i in wheels)
@@ -165,7 +212,7 @@ def kc_rig(vehicle, travel: float = 0.02, roll: float = 0.02, slips=(0.01, 0.06)
                 x[X_TIRE_V + i] = sgn * np.tan(alpha) * model.P[P_RELAXATION_Y + i]
             pair.append(_channels(model, x, u))
         loads.append(pair)
-    c_f, c_m, c_g = [], [], []
+    c_f, c_m, c_g, c_y, h_rc = [], [], [], [], []
     for i in wheels:
         d = [(p[0][steer[i]] - p[1][steer[i]], p[0][fy[i]] - p[1][fy[i]], p[0][mz[i]] - p[1][mz[i]],
               p[0][incl[i]] - p[1][incl[i]]) for p in loads]
@@ -181,7 +228,34 @@ def kc_rig(vehicle, travel: float = 0.02, roll: float = 0.02, slips=(0.01, 0.06)
             c_f.append(float(sol[0]))
             c_m.append(float(sol[1]))
         c_g.append(float(-d[0][3] / d[0][1]))  # Δγ = −c_γF ΔFy (ISO-W)
+        p = loads[0]
+        dfy = p[0][fy[i]] - p[1][fy[i]]
+        c_y.append(float(side[i] * (p[0][half_track[i]] - p[1][half_track[i]]) / dfy))  # outwards s c_y Fy
+        # the roll centre of the jacking: F_jack = −s Fy dy/dz, h_rc = (t/2) dy/dz (kinematics.py)
+        h_rc.append(float(half_tracks[i] * -side[i] * (p[0][jack[i]] - p[1][jack[i]]) / dfy))
+
+    # longitudinal force: the tires' deflection states at ±κ (κ = u/σ_x), traction and braking, compliance on
+    pair = []
+    for sgn in (1.0, -1.0):
+        x = x1.copy()
+        for i in wheels:
+            x[X_TIRE_U + i] = sgn * kappa * model.P[P_RELAXATION_X + i]
+        pair.append(_channels(model, x, u))
+    c_tx, c_gx, c_x, angle = [], [], [], []
+    for i in wheels:
+        dfx = pair[0][fx[i]] - pair[1][fx[i]]
+        c_tx.append(float((pair[0][toe[i]] - pair[1][toe[i]]) / dfx))  # toe-in per forward force
+        c_gx.append(float(-side[i] * (pair[0][incl[i]] - pair[1][incl[i]]) / dfx))  # camber top outwards
+        c_x.append(float((pair[0][movement[i]] - pair[1][movement[i]]) / dfx))
+        # the side-view swing arm: F_jack = −Fx dx/dz (kinematics.py), its angle atan(dx/dz)
+        angle.append(float(np.arctan(-(pair[0][jack[i]] - pair[1][jack[i]]) / dfx)))
     return KcRig(camber_gain=linear(camber), camber_gain_quadratic=quadratic(camber), bump_steer=linear(toes),
                  bump_steer_quadratic=quadratic(toes), roll_camber=roll_camber, roll_steer=roll_steer,
                  lateral_force_compliance_steer=tuple(c_f), lateral_force_compliance_camber=tuple(c_g),
-                 aligning_moment_compliance_steer=tuple(c_m))
+                 aligning_moment_compliance_steer=tuple(c_m), caster_gain=linear(casters),
+                 caster_gain_quadratic=quadratic(casters), track_change=linear(tracks),
+                 track_change_quadratic=quadratic(tracks), longitudinal_wheel_movement=linear(movements),
+                 longitudinal_wheel_movement_quadratic=quadratic(movements), lateral_compliance=tuple(c_y),
+                 roll_centre_height=tuple(h_rc), longitudinal_force_compliance_steer=tuple(c_tx),
+                 longitudinal_force_compliance_camber=tuple(c_gx), longitudinal_compliance=tuple(c_x),
+                 side_view_angle=tuple(angle))

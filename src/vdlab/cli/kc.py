@@ -1,9 +1,10 @@
 """``vdlab kc VEHICLE``: the virtual K&C rig on the vehicle model (:mod:`vdlab.analysis.kc_rig`).
 
-Prints the gradients the bounce, roll and lateral-force tests measure on the model, per wheel, in SI
-(camber gain and bump steer in rad/m, roll camber and roll steer per radian of body roll, compliances in
-rad/N and rad/(N m); "n/a" where the tire's trail does not let the rig separate the aligning-moment
-compliance). Bad input (unknown vehicle, bad option) prints a clear message and exits with status 2.
+Prints the gradients the bounce, roll, lateral-force and longitudinal-force tests measure on the model, per
+wheel, in SI (camber gain, bump steer and caster gain in rad/m, track change and longitudinal wheel movement
+in m/m, roll camber and roll steer per radian of body roll, compliances in rad/N, rad/(N m) and m/N, the
+roll centre height in m and the side-view (anti-dive / anti-squat) angle in rad; "n/a" where the tire's
+trail does not let the rig separate the aligning-moment compliance). Bad input (unknown vehicle, bad option) prints a clear message and exits with status 2.
 """
 
 from __future__ import annotations
@@ -23,19 +24,21 @@ _out = console()
 def kc_cmd(vehicle: str = typer.Argument(..., help="Library vehicle name or path of a vehicle TOML file."),
            travel: float = typer.Option(0.02, help="Half-stroke of the bounce test [m]."),
            roll: float = typer.Option(0.02, help="Half-stroke of the roll test [rad]."),
-           speed: float = typer.Option(20.0, help="Speed of the lateral-force test [m/s].")):
-    """Virtual K&C rig: camber and toe against travel and roll, compliance steer and camber."""
+           speed: float = typer.Option(20.0, help="Speed of the lateral- and longitudinal-force tests [m/s]."),
+           slip_ratio: float = typer.Option(0.01, help="Slip of the longitudinal-force test, braking and traction "
+                                                       "[-].")):
+    """Virtual K&C rig: camber, toe, caster, track and wheelbase change against travel and roll; compliances."""
     from vdlab.analysis.kc_rig import kc_rig
     from vdlab.params import load_vehicle
 
     try:
         v = load_vehicle(vehicle)
-        result = kc_rig(v, travel=travel, roll=roll, speed=speed)
+        result = kc_rig(v, travel=travel, roll=roll, speed=speed, slip_ratio=slip_ratio)
     except InputError as exc:
         fail(exc)
         return
     table = Table(title=safe(f"{v.name}: K&C rig (bounce ±{travel:g} m, roll ±{roll:g} rad, lateral force at "
-                             f"{speed:g} m/s)"), title_justify="left")
+                             f"{speed:g} m/s, longitudinal force at ±{slip_ratio:g} slip)"), title_justify="left")
     for h in ("quantity", "unit", "FL", "FR", "RL", "RR"):
         table.add_column(h, justify="left" if h in ("quantity", "unit") else "right")
     for name, unit, *values in result.rows():
