@@ -21,3 +21,12 @@ def test_kc_bad_input_is_one_line_and_status_2():
     assert res.exit_code == 2 and "Traceback" not in res.output
     res = runner.invoke(app, ["kc", "compact_hatchback", "--travel", "-0.01"])
     assert res.exit_code == 2 and "travel" in res.output and "Traceback" not in res.output
+
+
+def test_kc_prints_the_new_tests_and_refuses_a_bad_slip_ratio():
+    res = runner.invoke(app, ["kc", "compact_hatchback"])
+    assert res.exit_code == 0, res.output
+    for row in ("caster_gain", "track_change", "roll_centre_height", "side_view_angle"):
+        assert row in res.output
+    res = runner.invoke(app, ["kc", "compact_hatchback", "--slip-ratio", "0.5"])
+    assert res.exit_code == 2 and "slip_ratio" in res.output and "Traceback" not in res.output

@@ -7,11 +7,15 @@ the wheels on the ground), and the lateral-force test the compliances within the
 compliance camber (c_γF ∂Fy/∂γ, 0.4 % here): all asked within 1 %.
 """
 
+import numpy as np
 import pytest
 
 import vdlab
 from vdlab.analysis.kc_rig import kc_rig
 from vdlab.errors import InputError
+from vdlab.model.equilibrium import default_inputs, initial_state
+from vdlab.model.pack import pack_vehicle
+from vdlab.model.state import X_ZU
 
 CAR = vdlab.load_vehicle("compact_hatchback")
 KC = {"front": {"camber_gain": -0.8, "camber_gain_quadratic": 4.0, "bump_steer": -0.15,
@@ -81,3 +85,79 @@ def test_a_tire_without_aligning_moment_gives_the_lateral_force_compliance_alone
     rig = kc_rig(car)
     assert rig.lateral_force_compliance_steer[:2] == pytest.approx((c_f, c_f), rel=0.01)
     assert all(x != x for x in rig.aligning_moment_compliance_steer)  # NaN: not separable
+
+
+# the rest of the K&C data (kinematics.py), in the schema's typical ranges; the rig measures each from its
+# own channel (bounce: caster, half-track change, wheel movement; longitudinal force: toe, camber, wheel
+# movement per Fx; lateral force: half-track change per Fy)
+KC2 = {"front": {"caster_gain": 0.3, "caster_gain_quadratic": -4.0, "track_change": 0.12,
+                 "longitudinal_wheel_movement": 0.1, "longitudinal_force_compliance_steer": -2e-6,
+                 "lateral_compliance": 5e-7, "longitudinal_force_compliance_camber": 1e-6},
+       "rear": {"track_change": 0.05, "track_change_quadratic": 2.0, "longitudinal_wheel_movement": -0.15,
+                "longitudinal_wheel_movement_quadratic": 1.5, "longitudinal_force_compliance_steer": 1.5e-6,
+                "longitudinal_compliance": 2e-6, "lateral_force_compliance_camber": -2e-6}}
+TYPICAL2 = {"caster_gain": 0.5, "caster_gain_quadratic": 10.0, "track_change": 0.2, "track_change_quadratic": 5.0,
+            "longitudinal_wheel_movement": 0.3, "longitudinal_wheel_movement_quadratic": 5.0,
+            "longitudinal_force_compliance_steer": 5e-6, "longitudinal_force_compliance_camber": 3e-6,
+            "lateral_compliance": 1.5e-6, "longitudinal_compliance": 5e-6}  # the schema's typical magnitudes
+
+
+@pytest.fixture(scope="module")
+def measured2():
+    car = CAR.with_changes({f"suspension.{a}.{k}": v for a, kv in KC2.items() for k, v in kv.items()})
+    return car, kc_rig(car)
+
+
+def test_the_new_curves_and_compliances_come_back_within_one_percent(measured2):
+    car, rig = measured2
+    for name, typical in TYPICAL2.items():
+        for w, wheel in enumerate(("fl", "fr", "rl", "rr")):
+            given = getattr(car.data.suspension.corner(wheel), name)
+            # 1 % of the value, or of the typical magnitude where the value is zero
+            tol = 0.01 * (abs(given) if given else typical)
+            assert getattr(rig, name)[w] == pytest.approx(given, abs=tol), (name, wheel)
+
+
+def test_the_anti_geometry_comes_back_from_the_curves_and_from_the_bars(measured2):
+    car, rig = measured2
+    g = car.data.general
+    half = (g.track_front / 2,) * 2 + (g.track_rear / 2,) * 2
+    # the force tests hold the car at its rolling equilibrium at 20 m/s, whose travel z0 (aerodynamic lift and
+    # drag pitch, -0.6 mm at the rear) sets the curves' slopes there: g + 2 g2 z0
+    z0 = initial_state(pack_vehicle(car), 20.0, 0, inputs=default_inputs(0))[X_ZU:X_ZU + 4]
+    for w, wheel in enumerate(("fl", "fr", "rl", "rr")):
+        sp = car.data.suspension.corner(wheel)
+        # the curve replaces the bars: h_rc = (t/2) dy/dz, the side-view angle atan(dx/dz) (Milliken ch. 17);
+        # 1 % asked (the rig's central differences of the jacking force are exact to 1e-5 here)
+        dy_dz = sp.track_change + 2 * sp.track_change_quadratic * z0[w]
+        dx_dz = sp.longitudinal_wheel_movement + 2 * sp.longitudinal_wheel_movement_quadratic * z0[w]
+        assert rig.roll_centre_height[w] == pytest.approx(half[w] * dy_dz, rel=0.01)
+        assert rig.side_view_angle[w] == pytest.approx(np.arctan(dx_dz), rel=0.01)
+    plain = kc_rig(CAR)
+    for w, wheel in enumerate(("fl", "fr", "rl", "rr")):
+        sp = CAR.data.suspension.corner(wheel)
+        # the bars alone: h_rc = h_tb (t/2)/l_tb, the anti-dive (front) / anti-lift (rear) angle ±atan(h_lb/l_lb)
+        assert plain.roll_centre_height[w] == pytest.approx(
+            sp.transversal_bar_height * half[w] / sp.transversal_bar_length, rel=0.01)
+        sign = 1.0 if wheel[0] == "f" else -1.0
+        assert plain.side_view_angle[w] == pytest.approx(
+            sign * np.arctan(sp.longitudinal_bar_height / sp.longitudinal_bar_length), rel=0.01)
+
+
+@pytest.mark.parametrize("smooth", ["linear", "smooth"])
+def test_a_curve_given_as_a_table_comes_back_as_its_polynomial(smooth):
+    # a camber and a track-change curve sampled from their polynomials every 5 mm over ±50 mm: the rig's
+    # slope at the design position is the polynomial's within 1 % (the chords of a quadratic: its slope at
+    # the midpoint exactly, the ±20 mm stroke averaging the linear table's kinks; the cubic's slopes err by
+    # h² g2/3-ish, 1e-4 of these slopes)
+    z = np.round(np.arange(-0.05, 0.0501, 0.005), 6)
+    camber = -0.8 * z + 4.0 * z * z
+    track = 0.12 * z + 1.0 * z * z
+    car = CAR.with_changes({"suspension.front.kinematic_table_travel": z.tolist(),
+                            "suspension.front.camber_table": camber.tolist(),
+                            "suspension.front.track_change_table": track.tolist(),
+                            "suspension.front.kinematic_table_interpolation": smooth})
+    rig = kc_rig(car)
+    assert rig.camber_gain[:2] == pytest.approx((-0.8, -0.8), rel=0.01)
+    assert rig.track_change[:2] == pytest.approx((0.12, 0.12), rel=0.01)
+    assert rig.camber_gain[2:] == pytest.approx((0.0, 0.0), abs=1e-12)  # the rear keeps the body's camber
