@@ -1,9 +1,9 @@
 """The kinematic curves' kernel (model.kinematics) and their data: tables against independent interpolants,
-the schema's one-line refusals, the path's scrub velocity and jacking in the staged right-hand side.
+the schema's one-line refusals, the path's jacking in the staged right-hand side (its scrub:
+tests/validation/test_kc_braking.py).
 
 Independent tools: NumPy's ``interp`` (piecewise linear) and SciPy's ``PchipInterpolator`` (the monotone
-cubic of Fritsch & Carlson with the same three-point ends) for the tables; the contact-point relaxation
-dv/dt = v_sy − |V| v/σ (Pacejka TVD §7.2) at v = 0 for the scrub; the instant-centre jacking F·(X', s Y')
+cubic of Fritsch & Carlson with the same three-point ends) for the tables; the instant-centre jacking F·(X', s Y')
 for the path's generalized force (kinematics.py).
 """
 
@@ -15,7 +15,7 @@ from vdlab.errors import InputError
 from vdlab.model.equilibrium import default_inputs, evaluate_rhs, initial_state
 from vdlab.model.kinematics import curve_change, hermite_slopes, kinematic_curve
 from vdlab.model.pack import P_LONGITUDINAL_RATIO, P_TRANSVERSAL_RATIO, P_WHEEL_PATH, pack_vehicle
-from vdlab.model.state import X_TIRE_V, X_ZU_DOT
+from vdlab.model.state import X_TIRE_V
 from vdlab.sim.channels import channel_index as ci
 
 Z = np.array([-0.08, -0.05, -0.02, 0.0, 0.03, 0.07])  # m: an uneven rig sweep, as reports list it
@@ -94,25 +94,6 @@ def test_a_curve_replaces_its_bar_and_the_bars_stay_where_no_curve_is_given(car)
     assert curved[P_LONGITUDINAL_RATIO] == plain[P_LONGITUDINAL_RATIO] != 0.0  # front: no curve, the bar
     assert curved[P_LONGITUDINAL_RATIO + 2:P_LONGITUDINAL_RATIO + 4].tolist() == [0.0, 0.0]
     assert curved[P_WHEEL_PATH:P_WHEEL_PATH + 4].tolist() == [1.0] * 4
-
-
-def test_a_track_change_scrubs_the_tire_against_its_movement(car):
-    # heave into bump at ż from the rolling equilibrium: the contact points move outwards by dy/dz ż; the
-    # tire's lateral deflection rate grows by that velocity (dv/dt = v_sy − |V| v/σ), a slip angle whose
-    # force (Fy = −C α, ISO) points inwards
-    dy_dz, zd, speed = 0.2, 0.1, 20.0
-    side = np.array([1.0, -1.0, 1.0, -1.0])
-    for slope, expected in ((dy_dz, side * dy_dz * zd), (0.0, np.zeros(4))):
-        model = pack_vehicle(car.with_changes({"suspension.front.track_change": slope,
-                                               "suspension.rear.track_change": slope}))
-        u = default_inputs(4)
-        x = initial_state(model, speed, 4, inputs=u)
-        still, _ = evaluate_rhs(model, x, u)
-        x[X_ZU_DOT:X_ZU_DOT + 4] = zd
-        heave, _ = evaluate_rhs(model, x, u)
-        # the wheel's y axis is the body's to the static toe and the equilibrium's pitch (cos − 1 < 1e-6):
-        # 1e-8 m/s of 0.02
-        assert heave[X_TIRE_V:X_TIRE_V + 4] - still[X_TIRE_V:X_TIRE_V + 4] == pytest.approx(expected, abs=1e-8)
 
 
 def test_the_path_jacks_like_its_equivalent_bar(car):

@@ -4,7 +4,8 @@ Prints the gradients the bounce, roll, lateral-force and longitudinal-force test
 wheel, in SI (camber gain, bump steer and caster gain in rad/m, track change and longitudinal wheel movement
 in m/m, roll camber and roll steer per radian of body roll, compliances in rad/N, rad/(N m) and m/N, the
 roll centre height in m and the side-view (anti-dive / anti-squat) angle in rad; "n/a" where the tire's
-trail does not let the rig separate the aligning-moment compliance). Bad input (unknown vehicle, bad option) prints a clear message and exits with status 2.
+trail does not let the rig separate the aligning-moment compliance). Bad input (unknown vehicle, bad option)
+prints a clear message and exits with status 2.
 """
 
 from __future__ import annotations
