@@ -7,7 +7,8 @@ One table, measured in one run: (a) the run after compilation in each of
 these settings, with its accuracy against RK4 at 0.1 ms, (b) the same model
 uncompiled, (c) compile time cold and cached, (d) CommonRoad's multi-body model, (e) the closed-loop ISO 3888-1
 double lane change against the open loop, (h) that run with the ESC on against off, (i) with ESC and traction
-control on against both off, (f) the whole ``vdlab run``
+control on against both off, (j) the open-loop run with every K&C curve and compliance on against off, (f) the
+whole ``vdlab run``
 command with and without plots, (g) memory of a 60-s run against a process
 that only loads numba, (h) where the time of one run goes (Python set-up,
 tire kernel, rest of the right-hand side, integrator). Each measurement that needs a fresh process runs
@@ -48,6 +49,14 @@ COMMONROAD_TARGET = 5.0  # vdlab at least this many times faster
 CLOSED_LOOP_TARGET = 1.5  # closed-loop cost per simulated second at most this many times the open loop's
 ESC_TARGET = 1.2  # the closed-loop run with the stability control on at most this many times the run without
 TRACTION_TARGET = 1.2  # the closed-loop run with ESC and traction control on at most this many times without both
+KC_TARGET = 1.3  # the 10-s run with every K&C curve and compliance on at most this many times the run without
+# a full K&C set (kinematics.py) in the schema's typical ranges, per axle: curves, compliance steer and camber
+# under lateral and longitudinal force, wheel-centre compliances
+KC_ON = {"camber_gain": -0.8, "camber_gain_quadratic": 4.0, "bump_steer": -0.1, "caster_gain": 0.3,
+         "track_change": 0.1, "longitudinal_wheel_movement": 0.1, "lateral_force_compliance_steer": -2e-6,
+         "lateral_force_compliance_camber": -2e-6, "aligning_moment_compliance_steer": 5e-5,
+         "longitudinal_force_compliance_steer": -1e-6, "longitudinal_force_compliance_camber": 1e-6,
+         "lateral_compliance": 5e-7, "longitudinal_compliance": 2e-6}
 
 
 def _vehicle():
@@ -124,6 +133,28 @@ def _switch_cost(man, repeats: int, switches: tuple[str, ...]):
             wall, runs[on] = _best(lambda: simulate(cars[on], man, dt=DT, output_rate=RATE), 1)
             walls[on] = min(walls[on], wall)
     return walls[True], walls[True] / walls[False], runs[True]
+
+
+def kc_cost(repeats: int) -> tuple[str, str, str]:
+    """(j) The 10-s benchmark run with every K&C curve and compliance on (KC_ON, both axles) against all of them
+    off, same vehicle and step, timed in turn: the ratio of the best wall times."""
+    from vdlab.sim.simulate import simulate
+
+    cars = {on: _vehicle().with_changes({f"suspension.{axle}.{name}": value if on else 0.0
+                                         for axle in ("front", "rear") for name, value in KC_ON.items()})
+            for on in (False, True)}
+    walls = {False: math.inf, True: math.inf}
+    for on in (False, True):
+        simulate(cars[on], MANEUVER, dt=DT, output_rate=RATE)  # loads the kernels
+    for _ in range(repeats):
+        for on in (False, True):
+            wall, _res = _best(lambda: simulate(cars[on], MANEUVER, dt=DT, output_rate=RATE), 1)
+            walls[on] = min(walls[on], wall)
+    ratio = walls[True] / walls[False]
+    verdict = "meets" if ratio <= KC_TARGET else "misses"
+    return (f"(j) the {MANEUVER} run with K&C curves and compliances on against off (one tire pass; the compliance "
+            "camber's force to first order)", f"{walls[True] * 1e3:.0f} ms",
+            f"{ratio:.2f}x the run without ({verdict} the ≤ {KC_TARGET:g} target)")
 
 
 def traction_cost(man, repeats: int) -> tuple[str, str, str]:
@@ -396,6 +427,7 @@ def main(quick: bool = False) -> None:
     rows.append(("    first call in this process", f"{first:.2f} s", "includes compiling or loading the cache"))
 
     rows += time_budget(repeats)
+    rows.append(kc_cost(repeats))
 
     # (b) uncompiled
     nojit = _child("nojit", {"NUMBA_DISABLE_JIT": "1"})["seconds"]
