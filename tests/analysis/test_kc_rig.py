@@ -16,8 +16,9 @@ from vdlab.errors import InputError
 from vdlab.model.equilibrium import default_inputs, initial_state
 from vdlab.model.pack import pack_vehicle
 from vdlab.model.state import X_ZU
+from vdlab.params.schema import kc_cleared
 
-CAR = vdlab.load_vehicle("compact_hatchback")
+CAR = vdlab.load_vehicle("compact_hatchback").with_changes(kc_cleared())  # its K&C cleared: the data below alone
 KC = {"front": {"camber_gain": -0.8, "camber_gain_quadratic": 4.0, "bump_steer": -0.15,
                 "lateral_force_compliance_steer": -2e-6, "aligning_moment_compliance_steer": 5e-5},
       "rear": {"bump_steer": 0.05, "bump_steer_quadratic": -1.5, "lateral_force_compliance_steer": 1e-6,
@@ -78,7 +79,7 @@ def test_a_tire_without_aligning_moment_gives_the_lateral_force_compliance_alone
     # the city car's Dugoff tires have no pneumatic trail (no aligning moment): the two loadings cannot
     # separate the compliances; the rig gives the lateral-force compliance steer (within 1 %, as above) and
     # NaN for the aligning-moment one, which has no moment to answer here
-    city = vdlab.load_vehicle("city_car")
+    city = vdlab.load_vehicle("city_car").with_changes(kc_cleared())
     c_f = -2e-6
     car = city.with_changes({"suspension.front.lateral_force_compliance_steer": c_f,
                              "suspension.front.aligning_moment_compliance_steer": 5e-5})

@@ -17,8 +17,9 @@ from vdlab.analysis import lateral as lat
 from vdlab.analysis import roll
 from vdlab.analysis import understeer as us
 from vdlab.errors import InputError
+from vdlab.params.schema import kc_cleared
 
-CAR = vdlab.load_vehicle("compact_hatchback")
+CAR = vdlab.load_vehicle("compact_hatchback").with_changes(kc_cleared())  # its K&C cleared: the terms alone
 WHEELS = ("fl", "fr", "rl", "rr")
 
 

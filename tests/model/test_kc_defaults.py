@@ -15,17 +15,20 @@ import pytest
 import vdlab
 from vdlab.maneuvers import OpenLoop
 from vdlab.maneuvers.signals import Ramp, Table
+from vdlab.params.schema import kc_cleared
 
 REFERENCE = Path(__file__).parents[1] / "data" / "kc_defaults_reference.npz"
 
 
+@pytest.mark.parametrize("cleared", [False, True])
 @pytest.mark.parametrize("car", ["compact_hatchback", "city_car"])
-def test_a_car_without_the_new_kc_data_runs_as_before(car):
+def test_a_car_without_the_new_kc_data_runs_as_before(car, cleared):
     ref = np.load(REFERENCE)
     names = list(ref[car + "_channels"])
-    # the library cars may carry K&C data of their own: the reference is the car without it (the defaults, 0)
-    vehicle = vdlab.load_vehicle(car).with_changes({f"suspension.{a}.{n}": 0.0 for a in ("front", "rear")
-                                                    for n in KC_FIELDS})
+    # as shipped: the library cars' K&C data switched off; cleared: every coefficient zero, the switch on
+    vehicle = vdlab.load_vehicle(car)
+    if cleared:
+        vehicle = vehicle.with_changes(kc_cleared())
     man = OpenLoop(steering_wheel=Ramp(start=0.2, end=0.7, to_value=0.7),
                    brake=Table((0.0, 1.0, 1.1, 3.0), (0.0, 0.0, 0.6, 0.6)), initial_speed=25.0, duration=2.0,
                    name="reference")
@@ -35,11 +38,3 @@ def test_a_car_without_the_new_kc_data_runs_as_before(car):
     # the same IEEE operations in the same order give the same floats (vdlab.jit: no fastmath): 0 ulp
     np.testing.assert_array_max_ulp(df[names].to_numpy(), ref[car], maxulp=0)
 
-
-# every K&C field of the suspension (kinematics.py): the ones a library car may set
-KC_FIELDS = ("static_caster", "camber_gain", "camber_gain_quadratic", "bump_steer", "bump_steer_quadratic",
-             "caster_gain", "caster_gain_quadratic", "track_change", "track_change_quadratic",
-             "longitudinal_wheel_movement", "longitudinal_wheel_movement_quadratic",
-             "lateral_force_compliance_steer", "lateral_force_compliance_camber",
-             "aligning_moment_compliance_steer", "longitudinal_force_compliance_steer",
-             "longitudinal_force_compliance_camber", "lateral_compliance", "longitudinal_compliance")

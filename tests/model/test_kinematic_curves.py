@@ -11,16 +11,24 @@ import numpy as np
 import pytest
 from scipy.interpolate import PchipInterpolator
 
+import vdlab
 from vdlab.errors import InputError
 from vdlab.model.equilibrium import default_inputs, evaluate_rhs, initial_state
 from vdlab.model.kinematics import curve_change, hermite_slopes, kinematic_curve
 from vdlab.model.pack import P_LONGITUDINAL_RATIO, P_TRANSVERSAL_RATIO, P_WHEEL_PATH, pack_vehicle
 from vdlab.model.state import X_TIRE_V
+from vdlab.params.schema import kc_cleared
 from vdlab.sim.channels import channel_index as ci
 
 Z = np.array([-0.08, -0.05, -0.02, 0.0, 0.03, 0.07])  # m: an uneven rig sweep, as reports list it
 F = np.array([0.021, 0.012, 0.004, 0.0, -0.011, -0.032])  # rad: a camber curve gaining negative camber
 QUERY = np.linspace(-0.1, 0.09, 39)  # inside and beyond both ends
+
+
+@pytest.fixture(scope="module")
+def car():
+    """The compact hatchback with its K&C data cleared and switched on (kc_cleared): the K&C below alone."""
+    return vdlab.load_vehicle("compact_hatchback").with_changes(kc_cleared())
 
 
 def _table(smooth):

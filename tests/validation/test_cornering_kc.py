@@ -20,10 +20,13 @@ import dataclasses
 import numpy as np
 import pytest
 
+import vdlab
+
 from vdlab.analysis.understeer import TERMS, understeer_breakdown
 from vdlab.docs_gen import record_validation
 from vdlab.model.equilibrium import initial_state
 from vdlab.model.pack import P_FORCE_COMPLIANCE, pack_vehicle
+from vdlab.params.schema import kc_cleared
 from vdlab.sim.channels import channel_index as ci
 from vdlab.sim.inputs import IN_GEAR, IN_ROAD_FRICTION, IN_STEERING_WHEEL, IN_THROTTLE, N_INPUTS
 from vdlab.sim.loop import simulate_arrays
@@ -34,6 +37,12 @@ GEAR = 4
 T_END = 7.0
 BUMP_STEER_FRONT = -0.15  # rad/m: toe-out in bump, roll understeer (0.09 deg per 10 mm)
 CAMBER_GAIN = -0.8  # rad/m: negative camber in bump (0.46 deg per 10 mm, a double wishbone)
+
+
+@pytest.fixture(scope="module")
+def car():
+    """The compact hatchback with its K&C data cleared and switched on (kc_cleared): the K&C below alone."""
+    return vdlab.load_vehicle("compact_hatchback").with_changes(kc_cleared())
 
 
 def steady_turn(model, delta_h, throttle=0.14):

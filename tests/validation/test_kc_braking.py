@@ -21,11 +21,14 @@ in the steady deceleration (the body's pitch has settled to within 1 % of its ch
 import numpy as np
 import pytest
 
+import vdlab
+
 from vdlab.docs_gen import record_validation
 from vdlab.model.equilibrium import default_inputs, evaluate_rhs, initial_state
 from vdlab.model.pack import pack_vehicle
-from vdlab.sim.channels import channel_index as ci
 from vdlab.model.state import X_TIRE_V, X_ZU_DOT
+from vdlab.params.schema import kc_cleared
+from vdlab.sim.channels import channel_index as ci
 from vdlab.sim.inputs import IN_BRAKE, IN_GEAR, IN_ROAD_FRICTION, N_INPUTS
 from vdlab.sim.loop import simulate_arrays
 
@@ -35,6 +38,12 @@ PEDAL = 0.25
 T_END = 2.0
 C_TOE = -2e-6  # rad/N: toe-in under braking (0.11 deg per kN), a compliance-steer-stable front axle
 WHEELS = ("fl", "fr", "rl", "rr")
+
+
+@pytest.fixture(scope="module")
+def car():
+    """The compact hatchback with its K&C data cleared and switched on (kc_cleared): the K&C below alone."""
+    return vdlab.load_vehicle("compact_hatchback").with_changes(kc_cleared())
 
 
 def braking(vehicle):

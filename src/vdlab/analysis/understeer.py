@@ -115,7 +115,9 @@ class _Kinematics:
     def __init__(self, vehicle, compliance):
         from vdlab.analysis.roll import roll_stiffness
 
-        sp = [vehicle.data.suspension.corner(w) for w in WHEELS]
+        from vdlab.params.schema import kc_in_use
+
+        sp = [kc_in_use(vehicle.data.suspension.corner(w)) for w in WHEELS]  # the K&C switch as in the model
         self.camber = [(c.camber_gain, c.camber_gain_quadratic) for c in sp]
         self.toe = [(c.bump_steer, c.bump_steer_quadratic) for c in sp]
         self.steer_force = [c.lateral_force_compliance_steer for c in sp]

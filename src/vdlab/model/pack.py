@@ -426,6 +426,7 @@ def pack_vehicle(vehicle) -> VehicleModel:
     from vdlab.model.differentials import DIFF_N, pack_differentials
     from vdlab.model.powertrain import DRIVE_CODES, driveline_wheel_inertia, front_torque_share
     from vdlab.model.tires.kernel import tire_point
+    from vdlab.params.schema import kc_in_use
     from vdlab.tires import from_params
 
     d = vehicle.data
@@ -452,7 +453,7 @@ def pack_vehicle(vehicle) -> VehicleModel:
         front = name[0] == "f"
         side = 1.0 if name[1] == "l" else -1.0
         tp = d.tire.corner(name)
-        sp = d.suspension.corner(name)
+        sp = kc_in_use(d.suspension.corner(name))  # K&C data switched off count as zero (the schema's switch)
         tv = tire_values(vehicle, name)
         tm = from_params(tp, vehicle.base_dir)
         tire_model[w] = tm.model_id

@@ -118,6 +118,38 @@ KINEMATIC_CURVES = (
 )
 
 
+# the compliances (kinematics.py): with the curves above, the K&C data that kinematics_and_compliance switches
+KC_COMPLIANCES = ("lateral_force_compliance_steer", "lateral_force_compliance_camber",
+                  "aligning_moment_compliance_steer", "longitudinal_force_compliance_steer",
+                  "longitudinal_force_compliance_camber", "lateral_compliance", "longitudinal_compliance")
+
+
+def without_kc(sp):
+    """The suspension corner ``sp`` with its K&C data (curves, tables, compliances) at their defaults (zero):
+    what the model uses where kinematics_and_compliance is false."""
+    zero = {name: 0.0 for c in KINEMATIC_CURVES for name in c[2:4]}
+    zero.update({c[1]: None for c in KINEMATIC_CURVES})
+    zero.update({name: 0.0 for name in KC_COMPLIANCES})
+    zero["kinematic_table_travel"] = None
+    return sp.model_copy(update=zero)
+
+
+def kc_cleared() -> dict:
+    """Changes (for ``Vehicle.with_changes``) that set both axles' K&C coefficients to zero and switch their
+    K&C on: a car whose wheels keep the body's camber and their static toe, ready for K&C data of one's own
+    (the library cars ship theirs switched off)."""
+    names = [name for c in KINEMATIC_CURVES for name in c[2:4]] + list(KC_COMPLIANCES)
+    changes = {f"suspension.{axle}.{name}": 0.0 for axle in ("front", "rear") for name in names}
+    changes.update({f"suspension.{axle}.kinematics_and_compliance": True for axle in ("front", "rear")})
+    return changes
+
+
+def kc_in_use(sp):
+    """The suspension corner as the model uses it: ``sp``, or :func:`without_kc` of it where its
+    kinematics_and_compliance switch is off."""
+    return sp if sp.kinematics_and_compliance else without_kc(sp)
+
+
 def kinematic_table_problems(sp) -> list:
     """What is wrong with a suspension's kinematic tables (one line each: field, value, what was expected)."""
     problems = []
@@ -271,6 +303,11 @@ class SuspensionAxle(Section):
     wheel_movement_table: curve("m", "Longitudinal wheel-centre movement at each kinematic_table_travel point "
                                 "(forwards positive, 0 at zero travel), instead of longitudinal_wheel_movement",
                                 optional=True, default=None, min_length=2, limits=(-0.1, 0.1))
+    kinematics_and_compliance: flag("Use this axle's K&C data (the camber, toe, caster, track-change and "
+                                    "wheel-movement curves or tables, the compliances); false keeps them in the "
+                                    "file unused: the wheels then keep the body's camber and their static toe, "
+                                    "move vertically, and the bars alone give roll centre and anti-dive",
+                                    default=True)
     kinematic_table_interpolation: choice("Interpolation of the kinematic tables: 'linear' (piecewise linear) or "
                                           "'smooth' (monotone cubic, Fritsch-Carlson: a continuous slope and no "
                                           "overshoot between the points); beyond the ends the end slope goes on",
