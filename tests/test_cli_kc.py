@@ -30,3 +30,12 @@ def test_kc_prints_the_new_tests_and_refuses_a_bad_slip_ratio():
         assert row in res.output
     res = runner.invoke(app, ["kc", "compact_hatchback", "--slip-ratio", "0.5"])
     assert res.exit_code == 2 and "slip_ratio" in res.output and "Traceback" not in res.output
+
+
+def test_kc_plot_writes_the_curves_and_a_bad_path_is_one_line(tmp_path):
+    path = tmp_path / "curves.png"
+    res = runner.invoke(app, ["kc", "compact_hatchback", "--plot", str(path)])
+    assert res.exit_code == 0, res.output
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    res = runner.invoke(app, ["kc", "compact_hatchback", "--plot", str(tmp_path / "no" / "such" / "dir.png")])
+    assert res.exit_code == 2 and "--plot" in res.output and "Traceback" not in res.output

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import vdlab
-from vdlab.analysis.kc_rig import kc_rig
+from vdlab.analysis.kc_rig import kc_curves, kc_rig
 from vdlab.errors import InputError
 from vdlab.model.equilibrium import default_inputs, initial_state
 from vdlab.model.pack import pack_vehicle
@@ -162,3 +162,22 @@ def test_a_curve_given_as_a_table_comes_back_as_its_polynomial(smooth):
     assert rig.camber_gain[:2] == pytest.approx((-0.8, -0.8), rel=0.01)
     assert rig.track_change[:2] == pytest.approx((0.12, 0.12), rel=0.01)
     assert rig.camber_gain[2:] == pytest.approx((0.0, 0.0), abs=1e-12)  # the rear keeps the body's camber
+
+
+def test_the_bounce_sweep_draws_the_polynomials(measured2):
+    # kc_curves sets the travel and reads the channels: the polynomials' values at each point, up to round-off
+    car, _rig = measured2
+    curves = kc_curves(car, travel=0.05, points=11)
+    z = curves.travel
+    assert z[0] == pytest.approx(-0.05) and z[-1] == pytest.approx(0.05) and len(z) == 11
+    for w, wheel in enumerate(("fl", "fr", "rl", "rr")):
+        sp = car.data.suspension.corner(wheel)
+        assert curves.caster[:, w] == pytest.approx(sp.caster_gain * z + sp.caster_gain_quadratic * z * z, abs=1e-15)
+        assert curves.half_track_change[:, w] == pytest.approx(sp.track_change * z + sp.track_change_quadratic * z * z,
+                                                               abs=1e-15)
+        assert curves.wheel_movement[:, w] == pytest.approx(
+            sp.longitudinal_wheel_movement * z + sp.longitudinal_wheel_movement_quadratic * z * z, abs=1e-15)
+        assert curves.camber[:, w] == pytest.approx(0.0, abs=1e-15)  # no camber curve in this set
+    with pytest.raises(InputError) as info:
+        kc_curves(car, points=2)
+    assert info.value.problems[0].path == "points"

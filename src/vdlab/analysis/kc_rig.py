@@ -27,7 +27,8 @@ lateral force
     the transversal bar or the track-change curve alike (kinematics.py: both are the slope dy/dz).
 longitudinal force (braking and traction)
     at ``speed`` the tires' longitudinal deflection states are set to the slips ±``slip_ratio`` (traction
-    and braking): the toe and camber changes per longitudinal force (braking compliance steer and camber),
+    and braking): the toe and camber changes per longitudinal force (braking compliance steer and camber;
+    the part of them that the lateral-force compliances give to the slip's small side force taken out),
     the wheel centre's longitudinal movement per force [m/N], and from the jacking force per force the
     side-view swing arm's slope −ΔF_jack/ΔFx = dx/dz, its angle the anti-dive (front) or anti-lift / anti-
     squat (rear, negative) angle (Milliken ch. 17; Gillespie ch. 7), of the longitudinal bar or the curve.
@@ -49,7 +50,7 @@ import numpy as np
 from vdlab.analysis import check_positive
 from vdlab.errors import InputError, Problem
 
-__all__ = ["KcRig", "kc_rig"]
+__all__ = ["KcRig", "kc_rig", "KcCurves", "kc_curves"]
 
 # (lowest, highest) of each rig setting: below the lowest the central differences drown in round-off
 TRAVEL_RANGE = (1e-4, 0.1)  # m: half-stroke of the bounce test (a rig's full stroke is about ±0.1 m)
@@ -244,8 +245,15 @@ def kc_rig(vehicle, travel: float = 0.02, roll: float = 0.02, slips=(0.01, 0.06)
     c_tx, c_gx, c_x, angle = [], [], [], []
     for i in wheels:
         dfx = pair[0][fx[i]] - pair[1][fx[i]]
-        c_tx.append(float((pair[0][toe[i]] - pair[1][toe[i]]) / dfx))  # toe-in per forward force
-        c_gx.append(float(-side[i] * (pair[0][incl[i]] - pair[1][incl[i]]) / dfx))  # camber top outwards
+        # the slip also moves the lateral force and the aligning moment a little (a tire's κ-induced side
+        # force, odd in κ): their compliances, measured above, are taken out of the toe and camber changes
+        dfy = pair[0][fy[i]] - pair[1][fy[i]]
+        dmz = pair[0][mz[i]] - pair[1][mz[i]]
+        steer_lateral = c_f[i] * dfy + (0.0 if c_m[i] != c_m[i] else c_m[i] * dmz)  # c_δM NaN: c_f is effective
+        dtoe = pair[0][toe[i]] - pair[1][toe[i]]
+        c_tx.append(float((dtoe + side[i] * steer_lateral) / dfx))  # toe-in per forward force
+        dcamber = -side[i] * (pair[0][incl[i]] - pair[1][incl[i]])  # camber top outwards
+        c_gx.append(float((dcamber - side[i] * c_g[i] * dfy) / dfx))
         c_x.append(float((pair[0][movement[i]] - pair[1][movement[i]]) / dfx))
         # the side-view swing arm: F_jack = −Fx dx/dz (kinematics.py), its angle atan(dx/dz)
         angle.append(float(np.arctan(-(pair[0][jack[i]] - pair[1][jack[i]]) / dfx)))
@@ -259,3 +267,66 @@ def kc_rig(vehicle, travel: float = 0.02, roll: float = 0.02, slips=(0.01, 0.06)
                  roll_centre_height=tuple(h_rc), longitudinal_force_compliance_steer=tuple(c_tx),
                  longitudinal_force_compliance_camber=tuple(c_gx), longitudinal_compliance=tuple(c_x),
                  side_view_angle=tuple(angle))
+
+
+CURVE_CHANNELS = (("camber", "rad"), ("toe", "rad"), ("caster", "rad"), ("half_track_change", "m"),
+                  ("wheel_movement", "m"))  # the curves of the bounce sweep, each a channel per wheel
+SWEEP_RANGE = (0.005, 0.2)  # m: the sweep's half-stroke (a rig's full stroke is about ±0.1 m)
+
+
+@dataclass(frozen=True)
+class KcCurves:
+    """The kinematic curves against wheel travel measured on the model (the rig's bounce sweep).
+
+    ``travel`` [m] (n points); each of ``camber`` [rad] (top outwards), ``toe`` [rad] (toe-in), ``caster``
+    [rad], ``half_track_change`` [m] (outwards) and ``wheel_movement`` [m] (forwards) an array n x 4 (FL, FR,
+    RL, RR): the change from the design position.
+    """
+
+    travel: np.ndarray
+    camber: np.ndarray
+    toe: np.ndarray
+    caster: np.ndarray
+    half_track_change: np.ndarray
+    wheel_movement: np.ndarray
+
+
+def kc_curves(vehicle, travel: float = 0.08, points: int = 33) -> KcCurves:
+    """The bounce sweep: all four wheels at ``points`` travels from −``travel`` to +``travel`` [m] against the
+    level body, pads free laterally, and each kinematic curve's change read from its channel."""
+    from vdlab.model.equilibrium import default_inputs, initial_state
+    from vdlab.model.pack import P_FORCE_COMPLIANCE, P_SIDE, P_STATIC_CASTER, pack_vehicle
+    from vdlab.model.state import X_ZU
+    from vdlab.sim.channels import channel_index as ci
+
+    h = _within("travel", travel, SWEEP_RANGE, "m")
+    if isinstance(points, bool) or not isinstance(points, int) or not 3 <= points <= 401:
+        raise InputError([Problem("points", f"got {points!r}, expected a whole number from 3 to 401", points)])
+    model = pack_vehicle(vehicle)
+    P = model.P.copy()
+    P[P_FORCE_COMPLIANCE] = 0.0  # the pads free laterally, as in the bounce test
+    free = dataclasses.replace(model, P=P)
+    u = default_inputs(0)
+    x0 = initial_state(free, 0.0, 0, inputs=u)
+    z = np.linspace(-h, h, points)
+    names = ("fl", "fr", "rl", "rr")
+    rows = []
+    for zi in z:
+        x = x0.copy()
+        x[X_ZU:X_ZU + 4] = zi
+        rows.append(_channels(free, x, u))
+    rows = np.array(rows)
+    x = x0.copy()
+    x[X_ZU:X_ZU + 4] = 0.0
+    zero = _channels(free, x, u)  # the design position: the static toe and camber
+    side = model.P[P_SIDE:P_SIDE + 4]
+
+    def change(name):
+        cols = [ci(f"{name}_{w}") for w in names]
+        return rows[:, cols] - zero[cols]
+
+    camber = -side * change("camber")  # ISO-W inclination -> camber positive top outwards
+    caster = rows[:, [ci(f"caster_{w}") for w in names]] - model.P[P_STATIC_CASTER:P_STATIC_CASTER + 4]
+    return KcCurves(travel=z, camber=camber, toe=change("toe"), caster=caster,
+                    half_track_change=change("half_track_change"), wheel_movement=change("wheel_movement"))
+

@@ -5,15 +5,18 @@ wheel, in SI (camber gain, bump steer and caster gain in rad/m, track change and
 in m/m, roll camber and roll steer per radian of body roll, compliances in rad/N, rad/(N m) and m/N, the
 roll centre height in m and the side-view (anti-dive / anti-squat) angle in rad; "n/a" where the tire's
 trail does not let the rig separate the aligning-moment compliance). Bad input (unknown vehicle, bad option)
-prints a clear message and exits with status 2.
+prints a clear message and exits with status 2. ``--plot FILE.png`` draws the kinematic curves against wheel
+travel (the bounce sweep, :func:`vdlab.analysis.kc_rig.kc_curves`).
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import typer
 from rich.table import Table
 
-from vdlab.cli.errors import fail
+from vdlab.cli.errors import err_console, fail
 from vdlab.cli.terminal import console, safe
 from vdlab.errors import InputError
 
@@ -27,7 +30,8 @@ def kc_cmd(vehicle: str = typer.Argument(..., help="Library vehicle name or path
            roll: float = typer.Option(0.02, help="Half-stroke of the roll test [rad]."),
            speed: float = typer.Option(20.0, help="Speed of the lateral- and longitudinal-force tests [m/s]."),
            slip_ratio: float = typer.Option(0.01, help="Slip of the longitudinal-force test, braking and traction "
-                                                       "[-].")):
+                                                       "[-]."),
+           plot: Path = typer.Option(None, help="PNG file for the kinematic curves against wheel travel.")):
     """Virtual K&C rig: camber, toe, caster, track and wheelbase change against travel and roll; compliances."""
     from vdlab.analysis.kc_rig import kc_rig
     from vdlab.params import load_vehicle
@@ -45,3 +49,30 @@ def kc_cmd(vehicle: str = typer.Argument(..., help="Library vehicle name or path
     for name, unit, *values in result.rows():
         table.add_row(name, unit, *["n/a" if x != x else f"{x:.5g}" if abs(x) > 1e-12 else "0" for x in values])
     _out.print(table)
+    if plot is not None:
+        _plot(v, plot)
+
+
+def _plot(vehicle, path: Path) -> None:
+    """The kinematic curves of ``vehicle`` into the PNG ``path`` (a write error: one line, status 2)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from vdlab.analysis.kc_rig import kc_curves
+    from vdlab.io.files import atomic_path
+    from vdlab.plots.kc import plot_kc_curves
+    from vdlab.plots.timeseries import literal
+
+    fig = plot_kc_curves(kc_curves(vehicle), title=literal(f"{vehicle.name}: kinematic curves"))
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=100, format="png")
+    except OSError as err:
+        err_console.print(f"[red]error: --plot: cannot write {safe(str(path))}: {safe(err.strerror or str(err))}[/]",
+                          highlight=False, soft_wrap=True)
+        raise typer.Exit(2) from None
+    finally:
+        plt.close(fig)
+    _out.print(safe(str(path)), highlight=False)

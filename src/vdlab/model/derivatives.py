@@ -58,8 +58,8 @@ from vdlab.model.pack import (
     P_FORCE_COMPLIANCE,
 )
 from vdlab.model.kinematics import compliance_inclination, compliance_steer
-from vdlab.model.kinematics import KC_CAMBER, KC_CASTER, KC_MOVEMENT, KC_TOE, KC_TRACK, compliance_camber_force, \
-    kinematic_curve
+from vdlab.model.kinematics import KC_CAMBER, KC_CASTER, KC_MOVEMENT, KC_TOE, KC_TRACK, camber_force_slope, \
+    compliance_lateral_force, kinematic_curve
 from vdlab.model.pack import P_CAMBER_STIFFNESS, P_CASTER_GAIN, P_CASTER_GAIN_QUADRATIC, \
     P_COMPLIANCE_CAMBER_LONGITUDINAL, P_COMPLIANCE_TOE_LONGITUDINAL, P_KINEMATIC_TABLE_OFFSET, \
     P_KINEMATIC_TABLE_POINTS, P_KINEMATIC_TABLE_SMOOTH, P_LATERAL_COMPLIANCE, P_LONGITUDINAL_COMPLIANCE, \
@@ -174,8 +174,7 @@ W_EV_REGEN = W_TCS + TCS_N  # the motors' regenerative braking torques at the wh
 W_EV = W_EV_REGEN + 2  # the electric drive's output block (model.electric, EV_NOUT)
 W_PATH = W_EV + EV_NOUT  # slopes of each wheel centre's path in body axes, dx/dz and dy/dz (kinematics, 4 x 2)
 W_CURVE_INCLINATION = W_PATH + 8  # ISO-W inclination change of each wheel's camber curve at its travel (4)
-W_COMPLIANCE_INCLINATION = W_CURVE_INCLINATION + 4  # inclination change of each wheel's compliances (4)
-N_WORK = W_COMPLIANCE_INCLINATION + 4
+N_WORK = W_CURVE_INCLINATION + 4
 
 
 @jit
@@ -354,10 +353,11 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
     for the four (a vector evaluation when all four are Magic Formula tires),
     then the forces of each tire on the body. With force compliance
     (kinematics.py) the inputs are found a second time with each wheel's
-    compliance angles from the first forces; the kernel runs again only for a
-    compliance camber (``P[P_FORCE_COMPLIANCE]`` = 2): a compliance steer
-    alone turns the wheel axes (force directions, slip velocities) but not the
-    force at the same transient slip, to second order in the steer.
+    compliance angles from the first forces; the kernel does not run again: a
+    compliance steer turns the wheel axes (force directions, slip velocities)
+    but not the force at the same transient slip, to second order in the
+    steer, and a compliance camber moves the lateral force to its fixed point
+    with the tire linearised in the inclination (kinematics.py).
     """
     R = work[W_R:W_R + 9]
     lanes = work[W_LANES:W_LANES + LANE_SIZE]
@@ -370,26 +370,8 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
         stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces)
         if forces:  # one call site: the kernel is compiled once
             tire_forces(tire_model, tire_p, lanes, out)
-    if mode > 1.0:
-        compliance_camber_forces(P, work, lanes)
     stage_tire_outputs(x, P, work, lanes, R, tmp2, xdot)
     wheel_centre_compliance(P, work)
-
-
-@jit
-def compliance_camber_forces(P, work, lanes):
-    """The compliance camber's first-order change of each tire's lateral force, into its lane's output
-    (kinematics.compliance_camber_force; no second kernel evaluation)."""
-    for i in range(4):
-        d_incl = work[W_COMPLIANCE_INCLINATION + i]
-        if d_incl == 0.0:
-            continue
-        mirror = P[P_TIRE_MIRROR + i]
-        fz = work[CH_FZ + i]
-        fy = lane_output(lanes, i, OUT_FY) * mirror
-        dfy = compliance_camber_force(P[P_CAMBER_STIFFNESS + i], fz, P[P_STATIC_LOAD + i], fy,
-                                      lane_output(lanes, i, OUT_MUY), d_incl)
-        lanes[(LANE_OUT + OUT_FY) * LANES + i] += dfy * mirror
 
 
 @jit
@@ -424,15 +406,21 @@ def stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces):
             mirror = P[P_TIRE_MIRROR + i]
             fy, mz = lane_output(lanes, i, OUT_FY) * mirror, lane_output(lanes, i, OUT_MZ) * mirror
             fx = lane_output(lanes, i, OUT_FX)
+            c_gamma = P[P_COMPLIANCE_CAMBER_LATERAL + i]
+            d_incl_fx = -side * P[P_COMPLIANCE_CAMBER_LONGITUDINAL + i] * fx
+            if c_gamma != 0.0 or d_incl_fx != 0.0:
+                # the compliance camber's fixed point, the tire linearised in the inclination (kinematics.py):
+                # the lateral force it ends at, into the lane's output (no second kernel evaluation)
+                slope = camber_force_slope(P[P_CAMBER_STIFFNESS + i], work[CH_FZ + i], P[P_STATIC_LOAD + i], fy,
+                                           lane_output(lanes, i, OUT_MUY))
+                fy = compliance_lateral_force(fy, slope, c_gamma, d_incl_fx)
+                lanes[(LANE_OUT + OUT_FY) * LANES + i] = fy * mirror
             d_steer = compliance_steer(P[P_COMPLIANCE_STEER_LATERAL + i], P[P_COMPLIANCE_STEER_ALIGNING + i], fy, mz)
             # braking compliance steer and camber: toe and camber (top outwards) changes c Fx (kinematics.py)
             d_steer -= side * P[P_COMPLIANCE_TOE_LONGITUDINAL + i] * fx
             work[CH_STEER_ANGLE + i] += d_steer
             work[CH_TOE + i] -= side * d_steer
-            d_compliance = compliance_inclination(P[P_COMPLIANCE_CAMBER_LATERAL + i], fy) \
-                - side * P[P_COMPLIANCE_CAMBER_LONGITUDINAL + i] * fx
-            work[W_COMPLIANCE_INCLINATION + i] = d_compliance
-            d_incl += d_compliance
+            d_incl += compliance_inclination(c_gamma, fy) + d_incl_fx
         cos_incl, sin_incl = P[P_INCLINATION_COS + i], P[P_INCLINATION_SIN + i]
         if d_incl != 0.0:
             cos_incl = math.cos(P[P_STATIC_INCLINATION + i] + d_incl)

@@ -65,12 +65,18 @@ contact points) and lie in series with the tire's carcass stiffness
 C_Fy = C_α/σ_y: the relaxation length becomes σ_y + C_α c_y (and σ_x + C_κ c_x),
 the tire-plus-suspension lag of Pacejka, *Tire and Vehicle Dynamics*, §7.2.
 
-The compliance camber needs no second tire evaluation: the force's change
-is its first-order term ΔFy = C_γ (Fz/Fz₀) (1 − |Fy|/(μ_y Fz)) Δγ with the
-tire's camber stiffness C_γ at the static load (pack), faded to zero at full
-sliding, where camber no longer adds force. The error against re-evaluating
-the tire is that of the slope, times ΔFy (itself c_γF C_γ of Fy, a few per
-cent at most): under 1 % of Fy in the typical range.
+The compliance camber needs no second tire evaluation: the tire is
+linearised in the inclination about the first pass, Fy = Fy₀ + C' Δγ with
+the slope C' = C_γ (Fz/Fz₀) (1 − |Fy₀|/(μ_y Fz)) (the camber stiffness C_γ at
+the static load, pack, scaled with the load and faded to zero at full
+sliding, where camber no longer adds force), and the compliance's fixed
+point Δγ = −c_γF Fy − s c_γX Fx is solved in closed form:
+Fy = (Fy₀ − C' s c_γX Fx)/(1 + C' c_γF). The compliance steer then answers
+that force. The error against re-evaluating the tire at the fixed point is
+the slope's error times ΔFy (itself about c_γF C_γ of Fy, a few per cent at
+most): under 1 % of Fy in the typical range; the aligning and overturning
+moments keep their first-pass values (camber's part of them is second order
+here).
 
 All zero (the default) leaves the wheel with the body's camber and its static
 toe: the kernels then add nothing (x + 0.0 is x), so old files give the same
@@ -84,7 +90,8 @@ import numpy as np
 from vdlab.jit import jit
 
 __all__ = ["curve_change", "compliance_steer", "compliance_inclination", "kinematic_curve", "hermite_slopes",
-           "compliance_camber_force", "KC_CAMBER", "KC_TOE", "KC_CASTER", "KC_TRACK", "KC_MOVEMENT", "KC_N"]
+           "camber_force_slope", "compliance_lateral_force", "KC_CAMBER", "KC_TOE", "KC_CASTER", "KC_TRACK",
+           "KC_MOVEMENT", "KC_N"]
 
 # the kinematic curves' order (params.schema.KINEMATIC_CURVES): P's table slots of curve k at 4 k + wheel
 KC_CAMBER, KC_TOE, KC_CASTER, KC_TRACK, KC_MOVEMENT = 0, 1, 2, 3, 4
@@ -175,13 +182,26 @@ def hermite_slopes(travel, values, smooth: bool) -> np.ndarray:
 
 
 @jit
-def compliance_camber_force(camber_stiffness, fz, fz0, fy, mu_y, d_inclination):
-    """First-order change [N] of a tire's lateral force under an inclination change ``d_inclination`` [rad]
-    (ISO-W): C_γ (Fz/Fz₀) (1 − |Fy|/(μ_y Fz)) Δγ, the camber stiffness at the static load scaled with the
-    load and faded to zero at full sliding (module docstring)."""
-    if fz <= 0.0 or fz0 <= 0.0:
+def camber_force_slope(camber_stiffness, fz, fz0, fy, mu_y):
+    """dFy/dγ [N/rad] of a tire at load ``fz`` and lateral force ``fy`` (ISO-W inclination): the camber
+    stiffness at the static load ``fz0`` scaled with the load and faded to zero at full sliding,
+    C_γ (Fz/Fz₀) (1 − |Fy|/(μ_y Fz)) (module docstring)."""
+    if fz <= 0.0 or fz0 <= 0.0 or mu_y <= 0.0:
         return 0.0
-    fade = 1.0 - abs(fy) / (mu_y * fz) if mu_y > 0.0 else 0.0
+    fade = 1.0 - abs(fy) / (mu_y * fz)
     if fade <= 0.0:
         return 0.0
-    return camber_stiffness * (fz / fz0) * fade * d_inclination
+    return camber_stiffness * (fz / fz0) * fade
+
+
+@jit
+def compliance_lateral_force(fy0, slope, per_lateral_force, d_inclination_fx):
+    """The lateral force [N] at the compliance camber's fixed point with the tire linearised in the
+    inclination: Fy = Fy₀ + C' (−c_γF Fy + Δγ_X) → (Fy₀ + C' Δγ_X)/(1 + C' c_γF), with the first pass's
+    ``fy0``, the slope C' (:func:`camber_force_slope`), c_γF and the longitudinal force's inclination change
+    Δγ_X. A denominator below 1/2 (a compliance camber that would more than double the force, far beyond
+    the schema's typical range) is held at 1/2."""
+    denominator = 1.0 + slope * per_lateral_force
+    if denominator < 0.5:
+        denominator = 0.5
+    return (fy0 + slope * d_inclination_fx) / denominator

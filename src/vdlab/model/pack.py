@@ -85,8 +85,8 @@ _LAYOUT = (
     ("compliance_steer_lateral", 4, "rad/N", "steer change per lateral tire force, towards the force"),
     ("compliance_camber_lateral", 4, "rad/N", "camber change per lateral tire force, top towards the force"),
     ("compliance_steer_aligning", 4, "rad/(N*m)", "steer change per aligning moment, in its direction"),
-    ("force_compliance", 1, "-", "1 = a compliance steer, 2 = a compliance camber is not zero (second tire "
-     "pass, derivatives.stage_tires)"),
+    ("force_compliance", 1, "-", "1 = a compliance steer, 2 = a compliance camber is not zero (the second "
+     "inputs pass, derivatives.stage_tires)"),
     ("wheelbase", 1, "m", "wheelbase L"),
     ("track_front", 1, "m", "front track t1"),
     ("track_rear", 1, "m", "rear track t2"),
@@ -186,8 +186,8 @@ _LAYOUT = (
     ("compliance_camber_longitudinal", 4, "rad/N", "camber change per longitudinal tire force (top outwards)"),
     ("lateral_compliance", 4, "m/N", "lateral wheel-centre movement per lateral tire force"),
     ("longitudinal_compliance", 4, "m/N", "longitudinal wheel-centre movement per longitudinal tire force"),
-    ("camber_stiffness", 4, "N/rad", "the tire's dFy/dγ at the static load, straight running (compliance camber's "
-     "force correction, kinematics.compliance_camber_force)"),
+    ("camber_stiffness", 4, "N/rad", "the tire's dFy/dγ at the static load, straight running (the compliance "
+     "camber's fixed point, kinematics.camber_force_slope)"),
     ("wheel_path", 4, "-", "1 = the wheel centre moves along a track change or longitudinal curve"),
 )
 
