@@ -153,7 +153,7 @@ def kc_cost(repeats: int) -> tuple[str, str, str]:
     ratio = walls[True] / walls[False]
     verdict = "meets" if ratio <= KC_TARGET else "misses"
     return (f"(j) the {MANEUVER} run with K&C curves and compliances on against off (one tire pass; the compliance "
-            "camber's force to first order)", f"{walls[True] * 1e3:.0f} ms",
+            "camber's fixed point with the tire linearised in camber)", f"{walls[True] * 1e3:.0f} ms",
             f"{ratio:.2f}x the run without ({verdict} the ≤ {KC_TARGET:g} target)")
 
 
