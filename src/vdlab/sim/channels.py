@@ -172,8 +172,8 @@ _PER_WHEEL = (
     ("suspension_force", "N", "suspension", "Spring + damper + stop force on the body (positive up)",
      "suspension"),
     ("anti_roll_bar_force", "N", "suspension", "Anti-roll bar force on the body (positive up)", "suspension"),
-    ("jacking_force", "N", "suspension", "Vertical force of the tire forces along the bars (positive "
-     "lifting the body)", "suspension"),
+    ("jacking_force", "N", "suspension", "Vertical force of the tire forces along the bars or the wheel's "
+     "path (track-change and longitudinal curves), positive lifting the body", "suspension"),
     ("unsprung_z", "m", "unsprung", "Height of the wheel centre above the road", "kinematics"),
     ("tire_deflection", "m", "tires", "Radial tire deflection", "road"),
     ("brake_torque", "N*m", "brakes", "Brake torque on the wheel (signed, opposing the spin)", "actuators"),
