@@ -126,3 +126,37 @@ def test_the_path_jacks_like_its_equivalent_bar(car):
     # the same slopes in both: equal up to the path's moving of the wheels at their travel z0 (their
     # equilibria differ by it: 8e-5 of the force here), so 2e-4
     assert jacks[1] == pytest.approx(jacks[0], rel=2e-4)
+
+
+def test_a_mirrored_turn_gives_mirrored_kc_motion():
+    # the city car's Dugoff tires are symmetric: with every K&C curve (one as a smooth table) and compliance on,
+    # a turn to the right mirrors a turn to the left (the design's mirror invariant)
+    from vdlab.maneuvers import OpenLoop
+    from vdlab.maneuvers.signals import Ramp, Table
+
+    z = [-0.06, -0.03, 0.0, 0.03, 0.06]
+    kc = {"camber_gain": -0.6, "bump_steer": -0.05, "caster_gain": 0.2, "longitudinal_wheel_movement": 0.1,
+          "kinematic_table_travel": z, "track_change_table": [-0.0066, -0.0033, 0.0, 0.0036, 0.0075],
+          "kinematic_table_interpolation": "smooth", "lateral_force_compliance_steer": -2e-6,
+          "lateral_force_compliance_camber": -1.5e-6, "aligning_moment_compliance_steer": 5e-5,
+          "longitudinal_force_compliance_steer": -1e-6, "longitudinal_force_compliance_camber": 1e-6,
+          "lateral_compliance": 5e-7, "longitudinal_compliance": 2e-6}
+    car = vdlab.load_vehicle("city_car").with_changes(kc_cleared()).with_changes(
+        {f"suspension.{a}.{k}": v for a in ("front", "rear") for k, v in kc.items()})
+    runs = []
+    for sign in (1.0, -1.0):
+        man = OpenLoop(steering_wheel=Ramp(start=0.2, end=0.6, to_value=sign * 1.2),
+                       brake=Table((0.0, 1.0, 1.2, 2.0), (0.0, 0.0, 0.3, 0.3)), initial_speed=20.0, duration=1.6,
+                       name="mirror")
+        runs.append(vdlab.simulate(car, man, dt=1e-3, output_rate=20.0).df)
+    left, right = runs
+    assert left["yaw_rate"].abs().max() > 0.2  # it does turn
+    # 1e-9 of each channel's scale: the mirrored runs differ by the rounding of left/right sums only
+    for name in ("yaw_rate", "ay", "roll", "vy"):
+        scale = left[name].abs().max()
+        np.testing.assert_allclose(left[name], -right[name], atol=1e-9 * scale)
+    for w, m in (("fl", "fr"), ("rl", "rr")):
+        for name, sign in (("fy", -1.0), ("toe", 1.0), ("camber", -1.0), ("half_track_change", 1.0),
+                           ("wheel_movement", 1.0), ("caster", 1.0), ("jacking_force", 1.0), ("fx", 1.0)):
+            a, b = left[f"{name}_{w}"], right[f"{name}_{m}"]
+            np.testing.assert_allclose(a, sign * b, atol=1e-9 * max(a.abs().max(), 1e-12), err_msg=f"{name}_{w}")
