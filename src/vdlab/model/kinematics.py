@@ -55,8 +55,9 @@ Hermite with Fritsch-Carlson slopes, Fritsch & Carlson, SIAM J. Numer. Anal.
 
 The unsprung mass keeps its vertical path in the mass matrix (its inertia
 along the tilt, m_u a X', is left out: first order in the slope times the
-unsprung mass' horizontal acceleration, under 2 % of the generalized force
-for |X'| < 0.3).
+unsprung mass' horizontal acceleration, 40 kg × 10 m/s² × 0.3 = 120 N at
+most, 3 % of a 4 kN corner load, and its dynamic part only: the unsprung
+weight's component along the path is kept).
 
 The longitudinal force Fx turns the wheel by the toe change c_δX Fx and the
 camber change c_γX Fx (braking compliance steer; Gillespie ch. 6). The wheel
