@@ -172,8 +172,8 @@ _PER_WHEEL = (
     ("suspension_force", "N", "suspension", "Spring + damper + stop force on the body (positive up)",
      "suspension"),
     ("anti_roll_bar_force", "N", "suspension", "Anti-roll bar force on the body (positive up)", "suspension"),
-    ("jacking_force", "N", "suspension", "Vertical force of the tire forces along the bars (positive "
-     "lifting the body)", "suspension"),
+    ("jacking_force", "N", "suspension", "Vertical force of the tire forces along the bars or the wheel's "
+     "path (track-change and longitudinal curves), positive lifting the body", "suspension"),
     ("unsprung_z", "m", "unsprung", "Height of the wheel centre above the road", "kinematics"),
     ("tire_deflection", "m", "tires", "Radial tire deflection", "road"),
     ("brake_torque", "N*m", "brakes", "Brake torque on the wheel (signed, opposing the spin)", "actuators"),
@@ -199,6 +199,12 @@ _PER_WHEEL = (
      "wheel's brake torque capacity over its full-pedal torque)", "actuators"),
     ("tcs_pressure", "1", "control", "Brake pressure the traction control builds at the wheel, as a fraction of "
      "the full-pedal pressure (after its actuator lag)", "actuators"),
+    ("caster", "rad", "suspension", "Caster angle of the steering axis: static caster plus the caster curve's "
+     "change with wheel travel (top rearwards positive)", "kinematics"),
+    ("half_track_change", "m", "suspension", "Lateral movement of the wheel centre from the design position, "
+     "outwards positive: the track-change curve against travel plus the lateral compliance", "tires"),
+    ("wheel_movement", "m", "suspension", "Longitudinal movement of the wheel centre from the design position, "
+     "forwards positive: the longitudinal curve against travel plus the longitudinal compliance", "tires"),
 )
 
 
