@@ -69,6 +69,10 @@ INPUT_CHANNELS: tuple[InputChannel, ...] = (
     InputChannel("wind_direction", layout.IN_WIND_DIRECTION, "rad", 0.0, None, None,
                  "direction the wind blows to, earth axes from X towards Y (ISO 8855; -90 deg: from the left "
                  "of a car heading along X)"),
+    InputChannel("steering_torque", layout.IN_STEERING_TORQUE, "N*m", 0.0, None, None,
+                 "driver's torque on the steering wheel, positive turning left: given, the maneuver steers by "
+                 "torque (the steering wheel is free; 0 N*m lets it return on its own) and gives no "
+                 "steering_wheel angle"),
 )
 _BY_NAME = {c.name: c for c in INPUT_CHANNELS}
 
@@ -101,6 +105,7 @@ class OpenLoop:
     road_friction: Signal | None = None
     wind_speed: Signal | None = None
     wind_direction: Signal | None = None
+    steering_torque: Signal | None = None
     duration: float | None = None
     initial_speed: float = 0.0
     initial_gear: int | None = None
@@ -118,6 +123,9 @@ class OpenLoop:
                     object.__setattr__(self, channel.name, as_signal(value, channel.unit, channel.name))
                 except InputError as exc:
                     problems += exc.problems
+        if self.steering_torque is not None and self.steering_wheel is not None:
+            problems.append(Problem("steering_torque", "got both a steering_wheel angle and a steering_torque, "
+                                    "expected one of them: a maneuver steers by angle or by torque"))
         for key, unit in (("duration", "s"), ("initial_speed", "m/s")):
             value = getattr(self, key)
             if value is None:
@@ -169,7 +177,7 @@ class OpenLoop:
 
 
 _FIELDS = ("steering_wheel", "throttle", "brake", "clutch", "gear", "road_friction", "wind_speed", "wind_direction",
-           "duration",
+           "steering_torque", "duration",
            "initial_speed", "initial_gear", "name", "description", "source")
 
 
@@ -204,6 +212,7 @@ def to_inputs(maneuver: OpenLoop, duration: float, input_dt: float) -> tuple[np.
             problems.append(Problem(channel.name, f"reaches {values[k]:g} at t = {t[k]:g} s, expected at most "
                                     f"{channel.high:g} ({channel.description})", float(values[k])))
         table[channel.index] = values
+    table[layout.IN_STEERING_BY_TORQUE] = 0.0 if maneuver.steering_torque is None else 1.0
     if problems:
         raise InputError(problems, source=maneuver.name)
     return table, float(input_dt)

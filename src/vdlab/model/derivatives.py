@@ -13,6 +13,8 @@ the slots after them (``W_*`` below) are scratch. Stages, in order:
    tire deflection along the road normal, its rate and the load.
 3. ``stage_tires``: wheel axes and inclination, contact-point velocities,
    transient slips, tire kernel, low-speed damping; forces in body axes.
+   ``stage_steering`` (:mod:`vdlab.model.steering_system`): kingpin moments,
+   rack force, steering-wheel torque and the steering gear's pinion rates.
 4. ``stage_suspension``: spring, damper, stops, anti-roll bar, bar geometry;
    generalized wheel-travel forces.
 5. ``stage_actuators``: aerodynamics, brakes (ABS; the stability control's pressures and torque
@@ -125,6 +127,7 @@ from vdlab.sim.inputs import IN_BRAKE, IN_CLUTCH, IN_GEAR, IN_ROAD_FRICTION, IN_
 
 from vdlab.model.aero import aero_forces, relative_air, side_coefficients
 from vdlab.model.steering import road_wheel_angles
+from vdlab.model.steering_system import linkage_angle, stage_steering
 
 assert TCS_REDUCTION == ESC_REDUCTION, "lagged_requests reads both controllers' reduction at one place"
 
@@ -211,7 +214,8 @@ def stage_kinematics(t, x, u_in, P, tables, work, xdot):
     n = int(P[P_STEERING_POINTS])
     if off < 0:
         off, n = 0, 0
-    dl, dr = road_wheel_angles(u_in[IN_STEERING_WHEEL], P[P_STEERING_RATIO], P[P_ACKERMANN], P[P_WHEELBASE],
+    # the linkage turns with the steering wheel, or with the pinion where the steering system moves on its own
+    dl, dr = road_wheel_angles(linkage_angle(x, u_in, P, work), P[P_STEERING_RATIO], P[P_ACKERMANN], P[P_WHEELBASE],
                                P[P_TRACK_FRONT], tables[off:off + n], tables[off + n:off + 2 * n],
                                1.0 if n > 0 else 0.0)
     # road-wheel steer angles: the steering linkage's (front) plus each wheel's static toe
@@ -861,6 +865,7 @@ def rhs(t, x, u_in, P, tire_model, tire_p, tables, road, abs_mode, work, xdot):
     stage_kinematics(t, x, u_in, P, tables, work, xdot)
     stage_road(x, P, road, work)
     stage_tires(x, P, tire_model, tire_p, work, xdot)
+    stage_steering(x, u_in, P, tables, work, xdot)  # kingpin moments, steering torque, the pinion's rates
     stage_suspension(x, P, tables, work)
     stage_actuators(x, P, tables, abs_mode, work, xdot)
     stage_body(x, P, work, xdot)

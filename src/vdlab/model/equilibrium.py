@@ -39,6 +39,7 @@ from vdlab.model.pack import P_BRAKE_CAPACITY, P_FRONT_SHARE, P_IDLE_SPEED, P_ST
 from vdlab.model.electric import ED_INITIAL_SOC
 from vdlab.model.pack import P_ELECTRIC_DRIVE
 from vdlab.model.state import X_STATE_OF_CHARGE
+from vdlab.model.state import X_STEERING_PINION
 from vdlab.model.state import (N_STATE, X_ABS, X_DRIVER_SPEED, X_DRIVER_STEER, X_R, X_X, X_Y, X_ENGINE_SPEED, X_OMEGA, X_P, X_PITCH, X_Q, X_ROLL,
                                X_TIRE_U, X_TIRE_V, X_U, X_V, X_W, X_YAW, X_Z, X_ZU, X_ZU_DOT)
 from vdlab.model.tires.common import OUT_RE, TIRE_NOUT
@@ -156,6 +157,7 @@ def initial_state(model, initial_speed: float = 0.0, initial_gear: int = 0, inpu
     x[X_ROLL] = np.arctan(cross / np.sqrt(1.0 + grade * grade))  # left side up: right side down, φ > 0
     x[X_Z] = z_road + model.derived.sprung_cg_height
     x[X_DRIVER_STEER] = u_in[IN_STEERING_WHEEL]
+    x[X_STEERING_PINION] = u_in[IN_STEERING_WHEEL]  # the steering gear's pinion with the steering wheel
     norm = np.sqrt(1.0 + grade * grade)
     direction = (np.cos(yaw0) / norm, np.sin(yaw0) / norm, grade / norm)  # along the road surface
     sloped = abs(grade) > 1e-9 or abs(cross) > 1e-9

@@ -189,6 +189,23 @@ _LAYOUT = (
     ("camber_stiffness", 4, "N/rad", "the tire's dFy/dγ at the static load, straight running (the compliance "
      "camber's fixed point, kinematics.camber_force_slope)"),
     ("wheel_path", 4, "-", "1 = the wheel centre moves along a track change or longitudinal curve"),
+    # the steering system (model.steering_system)
+    ("kingpin_trail", 1, "m", "mechanical (caster) trail of the front steering axes at the ground"),
+    ("scrub_radius", 1, "m", "scrub radius of the front steering axes (contact centre outboard of the axis)"),
+    ("kingpin_lever", 1, "m", "offset of the wheel centre from the steering axis a = r_s + R tan λ (static "
+     "loaded radius R)"),
+    ("kingpin_inclination_sin", 1, "1", "sin of the kingpin inclination λ"),
+    ("caster_sin", 1, "1", "sin of the caster angle ν"),
+    ("steering_arm_inverse", 1, "1/m", "1 / steering-arm length (0 without one: no rack force)"),
+    ("column_compliance", 1, "rad/(N*m)", "1 / column stiffness (0 = rigid column)"),
+    ("steering_wheel_inertia", 1, "kg*m^2", "steering-wheel inertia"),
+    ("rack_inertia", 1, "kg*m^2", "rack, tie-rod and road-wheel steer inertia read at the steering wheel"),
+    ("steering_damping", 1, "N*m*s/rad", "viscous damping of the steering gear read at the steering wheel"),
+    ("steering_friction", 1, "N*m", "Coulomb friction of rack and column read at the steering wheel"),
+    ("assist_offset", 1, "-", "offset of the assist table in tables (inputs, speeds, torques row by row); -1 = none"),
+    ("assist_inputs", 1, "-", "number of torsion-bar torque points of the assist table"),
+    ("assist_speeds", 1, "-", "number of speeds of the assist table"),
+    ("steering_wheel_stop", 1, "rad", "largest steering-wheel angle: the end stop of a free steering wheel"),
 )
 
 
@@ -418,6 +435,30 @@ def _pack_kc_curves(sp, w, put, P, tables, tire_point, tm, fz0, r0, pressure):
     vx = 10.0
     fy = [tire_point(tm.model_id, tm.p, fz0, 0.0, 0.0, g, vx, vx / r0, pressure, 1.0)[OUT_FY] for g in (-h, h)]
     put("camber_stiffness", (fy[1] - fy[0]) / (2 * h), w)
+def _pack_steering_system(vehicle, P, put, tables) -> None:
+    """The steering system's slots (:mod:`vdlab.model.steering_system`): front axis geometry, column, gear
+    dynamics and the assist table."""
+    st = vehicle.data.steering
+    loaded_radius = P[P_UNLOADED_RADIUS] - P[P_STATIC_LOAD] / P[P_TIRE_VERTICAL_STIFFNESS]  # noqa: F821 (FL)
+    put("kingpin_trail", st.caster_trail)
+    put("scrub_radius", st.scrub_radius)
+    put("kingpin_lever", st.scrub_radius + loaded_radius * math.tan(st.kingpin_inclination))
+    put("kingpin_inclination_sin", math.sin(st.kingpin_inclination))
+    put("caster_sin", math.sin(st.caster_angle))
+    put("steering_arm_inverse", 0.0 if st.steering_arm is None else 1.0 / st.steering_arm)
+    put("column_compliance", 0.0 if st.column_stiffness is None else 1.0 / st.column_stiffness)
+    put("steering_wheel_inertia", st.steering_wheel_inertia)
+    put("rack_inertia", st.rack_inertia)
+    put("steering_damping", st.steering_damping)
+    put("steering_friction", st.friction_torque)
+    put("steering_wheel_stop", st.max_steering_wheel_angle)
+    if st.assist_torque is None:
+        put("assist_offset", -1)
+        return
+    put("assist_offset", len(tables))
+    put("assist_inputs", len(st.assist_input_torque))
+    put("assist_speeds", len(st.assist_speed))
+    tables += list(st.assist_input_torque) + list(st.assist_speed) + list(st.assist_torque)
 
 
 def pack_vehicle(vehicle) -> VehicleModel:
@@ -628,5 +669,6 @@ def pack_vehicle(vehicle) -> VehicleModel:
     for name in ("enabled", "cycle_time", "slip_target", "slip_band", "min_speed", "engine_gain",
                  "engine_proportional_gain", "brake_gain", "max_pressure", "actuator_time"):
         put("tcs_" + name, float(getattr(br, "tcs_" + name)))
+    _pack_steering_system(vehicle, P, put, tables)
     return VehicleModel(P=P, tire_model=tire_model, tire_p=tire_p, tables=np.array(tables, dtype=float),
                         road=flat_road(), vehicle=vehicle, derived=der)

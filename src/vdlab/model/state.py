@@ -17,10 +17,15 @@ Layout (all SI, ISO 8855 axes; wheel order FL, FR, RL, RR)::
     X_DRIVER_STEER         closed-loop driver: steering-wheel angle δ of the preview model [rad]
     X_DRIVER_SPEED         closed-loop driver: integral action of the speed loop [m/s²]
     X_STATE_OF_CHARGE      battery state of charge of an electric drive [-] (0 without one)
+    X_STEERING_PINION      pinion angle of the steering gear, read at the steering wheel (rack travel times
+                           the overall ratio over the steering arm) [rad]; moves only when the steering
+                           system has dynamics (steer by torque, a compliant column), else it rests at its start
+    X_STEERING_PINION_RATE its rate [rad/s]
 
 14 mechanical degrees of freedom (6 sprung, 4 unsprung vertical, 4 wheel spins)
 plus 8 tire transient states, the engine speed, 4 ABS factors and 2 driver
-states (their rates are zero when no closed-loop driver runs) and the battery's state of charge.
+states (their rates are zero when no closed-loop driver runs), the battery's state of charge and the
+steering gear's pinion angle and rate (steering-wheel and rack inertia, :mod:`vdlab.model.steering_system`).
 Python and the compiled kernels share these constants; nothing indexes the
 state with a bare number.
 """
@@ -55,7 +60,9 @@ X_ABS = 33  # + wheel
 X_DRIVER_STEER = 37
 X_DRIVER_SPEED = 38
 X_STATE_OF_CHARGE = 39
-N_STATE = 40
+X_STEERING_PINION = 40
+X_STEERING_PINION_RATE = 41
+N_STATE = 42
 
 _SCALAR = ("x", "y", "z", "roll", "pitch", "yaw", "u", "v", "w", "p", "q", "r")
 _PER_WHEEL = ("zu", "zu_dot", "omega", "tire_u", "tire_v")
@@ -63,7 +70,7 @@ STATE_UNITS = {"x": "m", "y": "m", "z": "m", "roll": "rad", "pitch": "rad", "yaw
                "v": "m/s", "w": "m/s", "p": "rad/s", "q": "rad/s", "r": "rad/s", "zu": "m",
                "zu_dot": "m/s", "omega": "rad/s", "tire_u": "m", "tire_v": "m", "engine_speed": "rad/s",
                "abs": "1", "driver_steering_wheel": "rad", "driver_speed_integral": "m/s^2",
-               "state_of_charge": "1"}
+               "state_of_charge": "1", "steering_pinion_angle": "rad", "steering_pinion_rate": "rad/s"}
 
 
 def _names() -> tuple[str, ...]:
@@ -74,6 +81,7 @@ def _names() -> tuple[str, ...]:
     names += [f"abs_{w}" for w in WHEELS]
     names += ["driver_steering_wheel", "driver_speed_integral"]
     names.append("state_of_charge")
+    names += ["steering_pinion_angle", "steering_pinion_rate"]
     return tuple(names)
 
 

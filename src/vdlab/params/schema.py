@@ -516,6 +516,68 @@ class Steering(Section):
                           optional=True, default=None, min_length=2, limits=(-1.5, 1.5))
     max_steering_wheel_angle: quantity("rad", "Largest steering-wheel angle from straight ahead",
                                        typical=(7.0, 10.0), gt=0)
+    # the steering system (model.steering_system): front steering-axis geometry, column, gear and assist
+    kingpin_inclination: quantity("rad", "Kingpin (steering-axis) inclination of the front wheels, seen from the "
+                                  "front: the axis leans inboard at the top, λ", default=0.0, typical=(0.09, 0.26),
+                                  ge=-0.2, le=0.35, symbol="λ")
+    caster_angle: quantity("rad", "Caster angle of the front steering axes, seen from the side: the axis leans "
+                           "rearward at the top, ν (sets the caster jacking moment; the trail is caster_trail)",
+                           default=0.0, typical=(0.03, 0.14), ge=-0.2, le=0.35, symbol="ν")
+    caster_trail: quantity("m", "Mechanical (caster) trail at the ground: how far ahead of the contact centre the "
+                           "front steering axis meets the ground (K&C rig output; the pneumatic trail is in the "
+                           "tire's aligning moment), n", default=0.0, typical=(0.005, 0.04), ge=-0.05, le=0.15,
+                           symbol="n")
+    scrub_radius: quantity("m", "Scrub radius (kingpin offset at the ground): how far outboard of the point where "
+                           "the front steering axis meets the ground the contact centre lies (negative: inboard), "
+                           "r_s", default=0.0, typical=(-0.02, 0.06), ge=-0.1, le=0.15, symbol="r_s")
+    steering_arm: quantity("m", "Steering-arm length: rack travel per road-wheel angle (the rack force is the "
+                           "kingpin moments over it; optional, without it the rack force is not computed)",
+                           optional=True, default=None, typical=(0.10, 0.16), gt=0, le=0.5)
+    column_stiffness: quantity("N*m/rad", "Torsional stiffness between steering wheel and pinion (column and "
+                               "torsion bar); optional, without it the column is rigid", optional=True,
+                               default=None, typical=(80.0, 400.0), gt=0, le=1e5)
+    steering_wheel_inertia: quantity("kg*m^2", "Steering-wheel inertia about the column (used when steering by "
+                                     "torque; default a passenger car's)", default=0.04, typical=(0.02, 0.07),
+                                     gt=0, le=1.0)
+    rack_inertia: quantity("kg*m^2", "Inertia of pinion, rack, tie rods and road wheels about their kingpins, read "
+                           "at the steering wheel (through the ratio squared; used when the steering system "
+                           "moves on its own; default a passenger car's)", default=0.01, typical=(0.004, 0.03),
+                           gt=0, le=1.0)
+    steering_damping: quantity("N*m*s/rad", "Viscous damping of the steering gear, read at the steering wheel",
+                               default=0.0, typical=(0.05, 0.5), ge=0, le=100.0)
+    friction_torque: quantity("N*m", "Coulomb friction of rack and column, read at the steering wheel (acts when "
+                              "the steering system moves on its own: steer by torque or a compliant column)",
+                              default=0.0, typical=(0.5, 2.5), ge=0, le=50.0)
+    assist_input_torque: curve("N*m", "Power-assist boost table: torsion-bar torque points, increasing from 0 "
+                               "(optional; without it the steering is manual)", optional=True, default=None,
+                               min_length=2, limits=(0.0, 100.0))
+    assist_speed: curve("m/s", "Power-assist boost table: vehicle speeds, increasing (one row of assist torques "
+                        "per speed)", optional=True, default=None, min_length=1, limits=(0.0, 150.0))
+    assist_torque: curve("N*m", "Power-assist boost table: assist torque at the pinion, read at the steering "
+                         "wheel, one row per assist_speed with one value per assist_input_torque point, rows one "
+                         "after the other", optional=True, default=None, min_length=2, limits=(0.0, 1000.0))
+
+    @model_validator(mode="after")
+    def _assist_table(self):
+        given = [n for n in ("assist_input_torque", "assist_speed", "assist_torque") if getattr(self, n) is not None]
+        if given and len(given) < 3:
+            missing = sorted({"assist_input_torque", "assist_speed", "assist_torque"} - set(given))
+            raise ValueError(f"the power-assist table needs assist_input_torque, assist_speed and assist_torque "
+                             f"together; got {', '.join(given)} without {', '.join(missing)}")
+        if given:
+            inputs, speeds, torque = self.assist_input_torque, self.assist_speed, self.assist_torque
+            if inputs[0] != 0.0 or np.any(np.diff(inputs) <= 0):
+                raise ValueError(f"assist_input_torque must start at 0 and increase, got {list(inputs)} N*m")
+            if np.any(np.diff(speeds) <= 0):
+                raise ValueError(f"assist_speed must increase, got {list(speeds)} m/s")
+            if len(torque) != len(inputs) * len(speeds):
+                raise ValueError(f"assist_torque has {len(torque)} values, expected {len(speeds)} speeds x "
+                                 f"{len(inputs)} torque points = {len(inputs) * len(speeds)}")
+            rows = np.reshape(torque, (len(speeds), len(inputs)))
+            if np.any(rows[:, 0] != 0.0) or np.any(np.diff(rows, axis=1) < 0):
+                raise ValueError("each row of assist_torque must start at 0 N*m and not decrease with the "
+                                 f"torsion-bar torque (a boost curve), got rows {rows.tolist()}")
+        return self
 
     @model_validator(mode="after")
     def _consistent(self):

@@ -153,6 +153,19 @@ _SCALARS = (
     ("state_of_charge", "1", "electric", "Battery state of charge (share of its energy content)", "actuators"),
     ("battery_energy_used", "J", "electric", "Chemical energy taken from the battery since the start, "
      "(SOC0 - SOC) E (negative after a net recovery)", "actuators"),
+    # the steering system (model.steering_system): kingpin moments, rack force, torques at the steering wheel
+    ("steering_wheel_torque", "N*m", "steering", "Driver's torque on the steering wheel T_H, positive turning "
+     "left (steer by angle: the torque that holds the angle; steer by torque: the input)", "tires"),
+    ("rack_force", "N", "steering", "Force the steering must put on the rack to balance the tie rods, -(M_k,FL + "
+     "M_k,FR) / steering arm, positive towards a left turn (0 without a steering arm)", "tires"),
+    ("kingpin_moment_fl", "N*m", "steering", "Moment of the tire forces and moments about the FL steering axis, "
+     "positive turning the wheel left (aligning moment, trail, scrub and jacking terms)", "tires"),
+    ("kingpin_moment_fr", "N*m", "steering", "Moment of the tire forces and moments about the FR steering axis, "
+     "positive turning the wheel left", "tires"),
+    ("assist_torque", "N*m", "steering", "Power-assist torque at the pinion, read at the steering wheel, from the "
+     "boost table at the torsion-bar torque and the speed (0 manual)", "tires"),
+    ("column_twist", "rad", "steering", "Twist of the steering column and torsion bar, steering-wheel angle less "
+     "pinion angle (0 with a rigid column)", "tires"),
 )
 
 _PER_WHEEL = (

@@ -20,8 +20,13 @@ IN_ROAD_FRICTION = 5  # road friction scaling μ_road for all wheels [-] (1 = th
 # a car heading along X); see vdlab.model.aero
 IN_WIND_SPEED = 6  # wind speed over ground W >= 0 [m/s]
 IN_WIND_DIRECTION = 7  # direction the wind blows to, χ [rad] (ISO 8855 earth axes, from X towards Y)
-N_INPUTS = 8
+# steering by torque (vdlab.model.steering_system): the driver's torque on the steering wheel, and whether it
+# steers (1: the steering wheel is free, turned by this torque and the road wheels' kingpin moments; 0: the
+# steering-wheel angle above is the input and the torque an output)
+IN_STEERING_TORQUE = 8  # steering-wheel torque of the driver T_H [N m], positive turning left
+IN_STEERING_BY_TORQUE = 9  # 1 = steer by torque (free steering wheel), 0 = steer by angle [-]
+N_INPUTS = 10
 
 INPUT_NAMES = ("steering_wheel_angle", "throttle", "brake_pedal", "clutch_pedal", "gear", "road_friction",
-               "wind_speed", "wind_direction")
-INPUT_UNITS = ("rad", "1", "1", "1", "1", "1", "m/s", "rad")
+               "wind_speed", "wind_direction", "steering_wheel_torque", "steering_by_torque")
+INPUT_UNITS = ("rad", "1", "1", "1", "1", "1", "m/s", "rad", "N*m", "1")
