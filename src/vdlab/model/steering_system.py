@@ -17,17 +17,19 @@ ISO signs of the tire forces (wheel axes)::
     M_k = M_z                           aligning moment (pneumatic trail inside), eq. (8-4)
         - n F_y                         lateral force on the mechanical trail n, eq. (8-2)
         - s r_s F_x                     longitudinal force on the scrub radius r_s, eq. (8-3)
-        - F_z a sin λ sin δ             vertical load, kingpin inclination λ, eq. (8-1) first term
+        - F_z a sin λ cos λ sin δ       vertical load, kingpin inclination λ, eq. (8-1) first term
         - s F_z a sin ν cos δ           vertical load, caster angle ν, eq. (8-1) second term
 
 ``a`` is the offset of the wheel centre from the steering axis,
 ``a = r_s + R tan λ`` (R the static loaded radius). Gillespie writes the
-lateral offset ``d`` in both vertical-load terms; they come from the lift of
-the wheel as its spindle turns about the inclined axis (its centre drops by
-``a sin λ (1 - cos δ)`` through the inclination and by ``s a sin ν sin δ``
-through the caster, so the body rises and the load does work
-``-dE/dδ``), and that lift is set by the spindle's lever at the wheel centre,
-hence ``a``. The trail term is the lateral force at the contact centre, a
+lateral offset ``d`` and ``sin λ`` in these terms; they come from the lift of
+the wheel as its spindle turns about the inclined axis (by Rodrigues'
+rotation its tip drops by ``a sin λ cos λ (1 - cos δ)`` through the
+inclination and by ``s a sin ν sin δ`` through the caster; the body rises as
+much and the load's moment is ``-dE/dδ``), and that lift is set by the
+spindle's lever at the wheel centre, hence ``a`` and the exact ``sin λ cos λ``
+(each term exact for its angle alone; the cross term of λ and ν is left out,
+as in Gillespie). The trail term is the lateral force at the contact centre, a
 distance n behind the axis' ground point (``r × F`` about the vertical); the
 scrub term the longitudinal force a distance r_s outboard of it (a braking
 force with positive scrub turns the wheel outwards).
@@ -90,7 +92,7 @@ import math
 
 from vdlab.jit import jit
 from vdlab.model.pack import P_ASSIST_INPUTS, P_ASSIST_OFFSET, P_ASSIST_SPEEDS, P_CASTER_SIN, \
-    P_COLUMN_COMPLIANCE, P_KINGPIN_INCLINATION_SIN, P_KINGPIN_LEVER, P_KINGPIN_TRAIL, P_RACK_INERTIA, \
+    P_COLUMN_COMPLIANCE, P_KINGPIN_INCLINATION_LIFT, P_KINGPIN_LEVER, P_KINGPIN_TRAIL, P_RACK_INERTIA, \
     P_SCRUB_RADIUS, P_STEERING_ARM_INVERSE, P_STEERING_DAMPING, P_STEERING_FRICTION, P_STEERING_RATIO, \
     P_STEERING_WHEEL_INERTIA, P_STEERING_WHEEL_STOP
 from vdlab.model.state import X_STEERING_PINION, X_STEERING_PINION_RATE, X_U
@@ -106,15 +108,15 @@ STOP_DAMPING_RATIO = 0.7  # end stop of the steering wheel: damping ratio
 
 
 @jit
-def kingpin_moment(fx, fy, fz, mz, delta, side, trail, scrub, lever, sin_kpi, sin_caster):
+def kingpin_moment(fx, fy, fz, mz, delta, side, trail, scrub, lever, kpi_lift, sin_caster):
     """Moment of one front tire about its steering axis [N m], positive turning the wheel left.
 
     ``fx, fy`` [N] wheel-axes forces, ``fz`` [N] load, ``mz`` [N m] aligning moment (ISO signs);
     ``delta`` [rad] the road-wheel angle; ``side`` +1 left, -1 right; ``trail`` n, ``scrub`` r_s and
-    ``lever`` a [m]; ``sin_kpi`` sin λ, ``sin_caster`` sin ν. Gillespie ch. 8, eqs. (8-1)-(8-4), per wheel
+    ``lever`` a [m]; ``kpi_lift`` sin λ cos λ, ``sin_caster`` sin ν. Gillespie ch. 8, eqs. (8-1)-(8-4), per wheel
     (module docstring).
     """
-    return (mz - trail * fy - side * scrub * fx - fz * lever * sin_kpi * math.sin(delta)
+    return (mz - trail * fy - side * scrub * fx - fz * lever * kpi_lift * math.sin(delta)
             - side * fz * lever * sin_caster * math.cos(delta))
 
 
@@ -218,7 +220,7 @@ def stage_steering(x, u_in, P, tables, work, xdot):
         side = 1.0 if i == 0 else -1.0
         m = kingpin_moment(work[CH_FX + i], work[CH_FY + i], work[CH_FZ + i], work[CH_MZ + i],
                            work[CH_STEER_ANGLE + i], side, P[P_KINGPIN_TRAIL], P[P_SCRUB_RADIUS],
-                           P[P_KINGPIN_LEVER], P[P_KINGPIN_INCLINATION_SIN], P[P_CASTER_SIN])
+                           P[P_KINGPIN_LEVER], P[P_KINGPIN_INCLINATION_LIFT], P[P_CASTER_SIN])
         work[CH_KINGPIN_MOMENT_FL + i] = m
         m_sum += m
     work[CH_RACK_FORCE] = -m_sum * P[P_STEERING_ARM_INVERSE]
