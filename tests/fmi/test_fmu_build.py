@@ -42,7 +42,7 @@ def test_variables_as_fmpy_reads_them(hatchback_fmu, car):
     by_name = {v.name: v for v in md.modelVariables}
     inputs = [v.name for v in md.modelVariables if v.causality == "input"]
     assert inputs == ["steering_wheel_angle", "throttle", "brake_pedal", "clutch_pedal", "gear", "road_friction",
-                      "wind_speed", "wind_direction"]
+                      "wind_speed", "wind_direction", "steering_wheel_torque", "steering_by_torque"]
     assert by_name["wind_speed"].unit == "m/s" and float(by_name["wind_speed"].start) == 0.0  # still air
     assert by_name["gear"].type == "Integer"
     # 80 km/h: 5th gear is the highest at 2000 rpm or more (vdlab.simulate's rule, choose_gear)

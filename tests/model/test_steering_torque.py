@@ -26,7 +26,7 @@ from vdlab.model.steering_system import assist_torque, holding_torque, kingpin_m
 
 DATA = Path(__file__).parents[1] / "data"
 STEER_CHANNELS = ("steering_wheel_torque", "rack_force", "kingpin_moment_fl", "kingpin_moment_fr", "assist_torque",
-                  "column_twist")
+                  "column_twist", "steering_by_torque")
 SPEED = 50.0 / 3.6  # m/s: the held steer's speed
 HELD = math.radians(25.0)  # steering-wheel angle of the held steer: a_y about 2 m/s² (linear range)
 TRAIL, ARM = 0.02, 0.13  # m: mechanical trail and steering arm of the test geometry (a McPherson strut's order)

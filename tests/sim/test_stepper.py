@@ -108,7 +108,8 @@ def test_linearization_at_a_straight_run_is_the_single_track_model(car):
     sim = Simulator(car)
     sim.reset(V0)
     keep = [n for n in sim.state_names if n not in ("x", "y", "yaw", "driver_steering_wheel",
-                                                    "driver_speed_integral", "state_of_charge")]
+                                                    "driver_speed_integral", "state_of_charge",
+                                                    "steering_pinion_angle", "steering_pinion_rate")]
     lin = sim.linearize(outputs=("yaw_rate", "ay"), states=keep, inputs=("steering_wheel_angle",))
     A, B, C, D = lin
     assert A.shape == (len(keep), len(keep)) and B.shape == (len(keep), 1) and C.shape == (2, len(keep))

@@ -121,7 +121,7 @@ def variables(vehicle, initial_speed: float, initial_gear: int, outputs: Iterabl
             out.append(FmuVariable(name, "input", "Integer", channel.unit, channel.description, int(initial_gear)))
         else:
             out.append(FmuVariable(name, "input", "Real", channel.unit, channel.description,
-                                   float(defaults[index])))
+                                   float(defaults.get(index, 0.0))))  # the by-torque switch: off
     for name in outputs:
         channel = CHANNELS[channel_index(name)]
         out.append(FmuVariable(name, "output", "Real", channel.unit, channel.description))

@@ -128,6 +128,8 @@ from vdlab.sim.inputs import IN_BRAKE, IN_CLUTCH, IN_GEAR, IN_ROAD_FRICTION, IN_
 from vdlab.model.aero import aero_forces, relative_air, side_coefficients
 from vdlab.model.steering import road_wheel_angles
 from vdlab.model.steering_system import linkage_angle, stage_steering
+from vdlab.sim.channels import CH_STEERING_BY_TORQUE
+from vdlab.sim.inputs import IN_STEERING_BY_TORQUE
 
 assert TCS_REDUCTION == ESC_REDUCTION, "lagged_requests reads both controllers' reduction at one place"
 
@@ -203,6 +205,7 @@ def record_inputs(u_in, work):
     # the wind input; stage_actuators adds the road map's crosswind (the channels then hold the wind at the car)
     work[CH_WIND_SPEED] = u_in[IN_WIND_SPEED]
     work[CH_WIND_DIRECTION] = u_in[IN_WIND_DIRECTION]
+    work[CH_STEERING_BY_TORQUE] = u_in[IN_STEERING_BY_TORQUE]  # the torque itself: stage_steering records it
 
 
 @jit

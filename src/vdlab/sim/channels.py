@@ -166,6 +166,8 @@ _SCALARS = (
      "boost table at the torsion-bar torque and the speed (0 manual)", "tires"),
     ("column_twist", "rad", "steering", "Twist of the steering column and torsion bar, steering-wheel angle less "
      "pinion angle (0 with a rigid column)", "tires"),
+    ("steering_by_torque", "1", "driver", "1 while the driver steers by torque (free steering wheel), 0 steering by "
+     "angle", "inputs"),
 )
 
 _PER_WHEEL = (

@@ -54,7 +54,8 @@ _NEVER = 1e18  # steps: "no end" for the loop's total-step count (it is compared
 # relative finite-difference steps of the linearization: central differences have an error O(h²) against a
 # rounding error O(eps/h), balanced near eps^(1/3) ≈ 6e-6 of the value's scale
 _FD_STEP = 6e-6
-CONTINUOUS_INPUTS = tuple(n for n in INPUT_NAMES if n != "gear")  # the gear is discrete: no derivative
+# the gear and the switch to steering by torque are discrete: no derivative
+CONTINUOUS_INPUTS = tuple(n for n in INPUT_NAMES if n not in ("gear", "steering_by_torque"))
 
 
 class NamedValues(Mapping):
