@@ -658,6 +658,9 @@ SIMULATED = {
     "controls-2": (_hand_controls_2, 0.10),  # load moves to the low-μ side as the car yaws and slides: -8 %
     "traction-2": (_hand_traction_2, 0.08),  # the controlled slip's spread about the tire's peak: -6.5 %
     "electric-2": (_hand_electric_2, 0.03),  # the deceleration's build-up and fade-out, the mean drag: -1.8 %
+    # (t_p + n) m l_r / (L i_s): the side force along the steered wheels as the car coasts, the trails under the
+    # load transfer: +2.9 %
+    "lateral-5": (lambda: (0.032 + 0.020) * 1380 * (2.636 - 1.028) / (2.636 * 14.5), 0.04),
 }
 UNITS = ("tires", "aerodynamics", "performance", "braking", "lateral", "vertical")
 
