@@ -116,8 +116,10 @@ def kingpin_moment(fx, fy, fz, mz, delta, side, trail, scrub, lever, kpi_lift, s
     ``lever`` a [m]; ``kpi_lift`` sin λ cos λ, ``sin_caster`` sin ν. Gillespie ch. 8, eqs. (8-1)-(8-4), per wheel
     (module docstring).
     """
-    return (mz - trail * fy - side * scrub * fx - fz * lever * kpi_lift * math.sin(delta)
-            - side * fz * lever * sin_caster * math.cos(delta))
+    moment = mz - trail * fy - side * scrub * fx
+    if kpi_lift == 0.0 and sin_caster == 0.0:
+        return moment  # no jacking terms: the trigonometry is skipped (the default geometry, every rhs call)
+    return moment - fz * lever * kpi_lift * math.sin(delta) - side * fz * lever * sin_caster * math.cos(delta)
 
 
 @jit
