@@ -114,7 +114,7 @@ def test_maneuvers_from_forms():
     assert custom.signal("steering_wheel").value(np.array([2.0]))[0] == pytest.approx(math.radians(15))
     from vdlab.maneuvers.open_loop import INPUT_CHANNELS
 
-    assert len(input_signals.preview_figure(custom).data) == len(INPUT_CHANNELS) == 8  # one row per input
+    assert len(input_signals.preview_figure(custom).data) == len(INPUT_CHANNELS) == 9  # one row per input
     with pytest.raises(InputError):
         input_signals.build_custom({"duration": "5 s"}, {"steering_wheel": {"type": "step", "to": "15 deg"}})
     assert input_signals.declared_values(next(e for e in input_signals.catalogue() if e.name == "sine_steer_80"))
