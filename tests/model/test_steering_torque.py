@@ -216,3 +216,18 @@ def test_bad_steering_data_names_the_field():
         car.with_changes({"steering.column_stiffness": -5.0})
     with pytest.raises(InputError, match="steering_torque"):
         OpenLoop(steering_wheel=0.1, steering_torque=1.0)
+
+
+def test_mirrored_steer_gives_mirrored_kingpin_moments(car):
+    # the full geometry, so that every term of the kingpin moment is in play; the car is built of mirror-image
+    # halves, so a right turn is a left turn mirrored: the torque is odd and each wheel's moment is the other's
+    full = car.with_changes({"steering.caster_trail": TRAIL, "steering.kingpin_inclination": "13 deg",
+                             "steering.caster_angle": "5 deg", "steering.scrub_radius": "10 mm",
+                             "steering.steering_arm": ARM})
+    left, right = (vdlab.simulate(full, _held_steer(sign * HELD, 2.0)).df for sign in (1.0, -1.0))
+    scale = left["kingpin_moment_fl"].abs().max()
+    # 1e-6 of the scale: the two halves' arithmetic rounds in a different order (as in the properties tests)
+    np.testing.assert_allclose(left["steering_wheel_torque"], -right["steering_wheel_torque"], rtol=0, atol=1e-6 * scale)
+    np.testing.assert_allclose(left["kingpin_moment_fl"], -right["kingpin_moment_fr"], rtol=0, atol=1e-6 * scale)
+    np.testing.assert_allclose(left["rack_force"], -right["rack_force"], rtol=0, atol=1e-6 * scale / ARM)
+    assert left["steering_wheel_torque"].iloc[-1] > 0.0  # a left turn is held by a torque to the left

@@ -11,8 +11,10 @@ Kingpin moment (per front wheel, positive turning the wheel left, ISO 8855)
 ----------------------------------------------------------------------------
 Gillespie, *Fundamentals of Vehicle Dynamics* (1992), ch. 8 "Steering
 systems", eqs. (8-1) to (8-4) (vertical, lateral, tractive force and aligning
-moment), written per wheel with the side ``s`` (+1 left, -1 right) and the
-ISO signs of the tire forces (wheel axes)::
+moment; equation numbers recalled [R], not checked against the book),
+written per wheel with the side ``s`` (+1 left, -1 right) and the ISO signs
+of the tire forces (wheel axes); Milliken & Milliken, *Race Car Vehicle
+Dynamics*, ch. 19, for the steering-axis geometry::
 
     M_k = M_z                           aligning moment (pneumatic trail inside), eq. (8-4)
         - n F_y                         lateral force on the mechanical trail n, eq. (8-2)

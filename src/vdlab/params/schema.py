@@ -502,7 +502,8 @@ class Tire(_PerWheel):
 
 
 class Steering(Section):
-    """Steering-wheel angle to road-wheel angles."""
+    """Steering-wheel angle to road-wheel angles; the steering system's geometry, column, gear and assist
+    (the steering torque, :mod:`vdlab.model.steering_system`)."""
 
     ratio: quantity("1", "Overall steering ratio, steering-wheel angle / mean road-wheel angle, i_s",
                     typical=(12, 20), gt=1, symbol="i_s")
