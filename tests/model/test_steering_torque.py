@@ -214,6 +214,8 @@ def test_bad_steering_data_names_the_field():
         car.with_changes({"steering.assist_input_torque": [0.0, 5.0]})
     with pytest.raises(InputError, match="steering.column_stiffness"):
         car.with_changes({"steering.column_stiffness": -5.0})
+    with pytest.raises(InputError, match="swings at 1000 rad/s, expected at most 500 rad/s"):
+        car.with_changes({"steering.column_stiffness": 1e4})  # sqrt(1e4 / 0.01): beyond the step's reach
     with pytest.raises(InputError, match="steering_torque"):
         OpenLoop(steering_wheel=0.1, steering_torque=1.0)
 

@@ -501,6 +501,9 @@ class Tire(_PerWheel):
     rr: TireOverride | None = None
 
 
+COLUMN_MODE_LIMIT = 500.0  # rad/s: the fastest mode of the rack on a compliant column (Steering._column_mode)
+
+
 class Steering(Section):
     """Steering-wheel angle to road-wheel angles; the steering system's geometry, column, gear and assist
     (the steering torque, :mod:`vdlab.model.steering_system`)."""
@@ -535,8 +538,9 @@ class Steering(Section):
                            "kingpin moments over it; optional, without it the rack force is not computed)",
                            optional=True, default=None, typical=(0.10, 0.16), gt=0, le=0.5)
     column_stiffness: quantity("N*m/rad", "Torsional stiffness between steering wheel and pinion (column and "
-                               "torsion bar); optional, without it the column is rigid", optional=True,
-                               default=None, typical=(80.0, 400.0), gt=0, le=1e5)
+                               "torsion bar); optional, without it the column is rigid (give steering_damping "
+                               "with it: the rack then swings on the column)", optional=True, default=None,
+                               typical=(80.0, 400.0), gt=0, le=1e5)
     steering_wheel_inertia: quantity("kg*m^2", "Steering-wheel inertia about the column (used when steering by "
                                      "torque; default a passenger car's)", default=0.04, typical=(0.02, 0.07),
                                      gt=0, le=1.0)
@@ -557,6 +561,18 @@ class Steering(Section):
     assist_torque: curve("N*m", "Power-assist boost table: assist torque at the pinion, read at the steering "
                          "wheel, one row per assist_speed with one value per assist_input_torque point, rows one "
                          "after the other", optional=True, default=None, min_length=2, limits=(0.0, 1000.0))
+
+    @model_validator(mode="after")
+    def _column_mode(self):
+        # the rack swings on the column at sqrt(k / J_r): the explicit step of 1 ms follows a mode up to some
+        # 700 rad/s (AB3 on the imaginary axis, |z| < 0.72); 500 rad/s leaves the tires' share of the stiffness
+        k, j = self.column_stiffness, self.rack_inertia
+        if k is not None and math.sqrt(k / j) > COLUMN_MODE_LIMIT:
+            raise ValueError(f"column_stiffness {k:g} N*m/rad on rack_inertia {j:g} kg*m^2 swings at "
+                             f"{math.sqrt(k / j):.0f} rad/s, expected at most {COLUMN_MODE_LIMIT:.0f} rad/s (the "
+                             f"integration step's reach): a column of at most {COLUMN_MODE_LIMIT ** 2 * j:g} "
+                             "N*m/rad, or leave it out for a rigid column")
+        return self
 
     @model_validator(mode="after")
     def _assist_table(self):
