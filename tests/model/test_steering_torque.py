@@ -201,7 +201,7 @@ def test_features_off_reproduce_the_runs_from_before_the_steering_system(name):
     assert np.array_equal(df.index.to_numpy(), ref[:, 0])
     # the same IEEE operations in the same order (vdlab.jit: no fastmath): 0 ulp, on every old channel
     np.testing.assert_array_max_ulp(df[names[1:]].to_numpy(), ref[:, 1:], maxulp=0)
-    assert set(df.columns) - set(names) == set(STEER_CHANNELS)
+    assert set(STEER_CHANNELS) <= set(df.columns) - set(names)  # the steering system's channels are new
     assert (df["steering_wheel_torque"].abs() > 1.0).any()  # the torque is an output even without geometry
 
 
