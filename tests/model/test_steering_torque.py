@@ -224,7 +224,8 @@ def test_mirrored_steer_gives_mirrored_kingpin_moments(car):
     # the full geometry, so that every term of the kingpin moment is in play; the car is built of mirror-image
     # halves, so a right turn is a left turn mirrored: the torque is odd and each wheel's moment is the other's
     full = car.with_changes({"steering.caster_trail": TRAIL, "steering.kingpin_inclination": "13 deg",
-                             "steering.caster_angle": "5 deg", "steering.scrub_radius": "10 mm",
+                             "suspension.front.kinematics_and_compliance": True,
+                             "suspension.front.static_caster": "5 deg", "steering.scrub_radius": "10 mm",
                              "steering.steering_arm": ARM})
     left, right = (vdlab.simulate(full, _held_steer(sign * HELD, 2.0)).df for sign in (1.0, -1.0))
     scale = left["kingpin_moment_fl"].abs().max()

@@ -195,7 +195,6 @@ _LAYOUT = (
     ("kingpin_lever", 1, "m", "offset of the wheel centre from the steering axis a = r_s + R tan λ (static "
      "loaded radius R)"),
     ("kingpin_inclination_lift", 1, "1", "sin λ cos λ of the kingpin inclination λ (its lift factor)"),
-    ("caster_sin", 1, "1", "sin of the caster angle ν"),
     ("steering_arm_inverse", 1, "1/m", "1 / steering-arm length (0 without one: no rack force)"),
     ("column_compliance", 1, "rad/(N*m)", "1 / column stiffness (0 = rigid column)"),
     ("steering_wheel_inertia", 1, "kg*m^2", "steering-wheel inertia"),
@@ -444,7 +443,6 @@ def _pack_steering_system(vehicle, P, put, tables) -> None:
     put("scrub_radius", st.scrub_radius)
     put("kingpin_lever", st.scrub_radius + loaded_radius * math.tan(st.kingpin_inclination))
     put("kingpin_inclination_lift", math.sin(st.kingpin_inclination) * math.cos(st.kingpin_inclination))
-    put("caster_sin", math.sin(st.caster_angle))
     put("steering_arm_inverse", 0.0 if st.steering_arm is None else 1.0 / st.steering_arm)
     put("column_compliance", 0.0 if st.column_stiffness is None else 1.0 / st.column_stiffness)
     put("steering_wheel_inertia", st.steering_wheel_inertia)

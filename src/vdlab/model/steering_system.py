@@ -23,7 +23,10 @@ Dynamics*, ch. 19, for the steering-axis geometry::
         - s F_z a sin ν cos δ           vertical load, caster angle ν, eq. (8-1) second term
 
 ``a`` is the offset of the wheel centre from the steering axis,
-``a = r_s + R tan λ`` (R the static loaded radius). Gillespie writes the
+``a = r_s + R tan λ`` (R the static loaded radius). The caster angle ν is
+each wheel's ``caster`` channel: the suspension's static caster and its curve
+against wheel travel (:mod:`vdlab.model.kinematics`); the mechanical trail n
+is given at the ground (the K&C rig's output), not derived from it. Gillespie writes the
 lateral offset ``d`` and ``sin λ`` in these terms; they come from the lift of
 the wheel as its spindle turns about the inclined axis (by Rodrigues'
 rotation its tip drops by ``a sin λ cos λ (1 - cos δ)`` through the
@@ -93,12 +96,12 @@ from __future__ import annotations
 import math
 
 from vdlab.jit import jit
-from vdlab.model.pack import P_ASSIST_INPUTS, P_ASSIST_OFFSET, P_ASSIST_SPEEDS, P_CASTER_SIN, \
+from vdlab.model.pack import P_ASSIST_INPUTS, P_ASSIST_OFFSET, P_ASSIST_SPEEDS, \
     P_COLUMN_COMPLIANCE, P_KINGPIN_INCLINATION_LIFT, P_KINGPIN_LEVER, P_KINGPIN_TRAIL, P_RACK_INERTIA, \
     P_SCRUB_RADIUS, P_STEERING_ARM_INVERSE, P_STEERING_DAMPING, P_STEERING_FRICTION, P_STEERING_RATIO, \
     P_STEERING_WHEEL_INERTIA, P_STEERING_WHEEL_STOP
 from vdlab.model.state import X_STEERING_PINION, X_STEERING_PINION_RATE, X_U
-from vdlab.sim.channels import CH_ASSIST_TORQUE, CH_COLUMN_TWIST, CH_FX, CH_FY, CH_FZ, CH_KINGPIN_MOMENT_FL, \
+from vdlab.sim.channels import CH_ASSIST_TORQUE, CH_CASTER, CH_COLUMN_TWIST, CH_FX, CH_FY, CH_FZ, CH_KINGPIN_MOMENT_FL, \
     CH_MZ, CH_RACK_FORCE, CH_STEER_ANGLE, CH_STEERING_WHEEL_ANGLE, CH_STEERING_WHEEL_TORQUE
 from vdlab.sim.inputs import IN_STEERING_BY_TORQUE, IN_STEERING_TORQUE, IN_STEERING_WHEEL
 
@@ -222,9 +225,11 @@ def stage_steering(x, u_in, P, tables, work, xdot):
     m_sum = 0.0
     for i in range(2):
         side = 1.0 if i == 0 else -1.0
+        caster = work[CH_CASTER + i]  # the suspension's caster at this travel (kinematics stage)
         m = kingpin_moment(work[CH_FX + i], work[CH_FY + i], work[CH_FZ + i], work[CH_MZ + i],
                            work[CH_STEER_ANGLE + i], side, P[P_KINGPIN_TRAIL], P[P_SCRUB_RADIUS],
-                           P[P_KINGPIN_LEVER], P[P_KINGPIN_INCLINATION_LIFT], P[P_CASTER_SIN])
+                           P[P_KINGPIN_LEVER], P[P_KINGPIN_INCLINATION_LIFT],
+                           0.0 if caster == 0.0 else math.sin(caster))
         work[CH_KINGPIN_MOMENT_FL + i] = m
         m_sum += m
     work[CH_RACK_FORCE] = -m_sum * P[P_STEERING_ARM_INVERSE]

@@ -524,13 +524,11 @@ class Steering(Section):
     kingpin_inclination: quantity("rad", "Kingpin (steering-axis) inclination of the front wheels, seen from the "
                                   "front: the axis leans inboard at the top, λ", default=0.0, typical=(0.09, 0.26),
                                   ge=-0.2, le=0.35, symbol="λ")
-    caster_angle: quantity("rad", "Caster angle of the front steering axes, seen from the side: the axis leans "
-                           "rearward at the top, ν (sets the caster jacking moment; the trail is caster_trail)",
-                           default=0.0, typical=(0.03, 0.14), ge=-0.2, le=0.35, symbol="ν")
     caster_trail: quantity("m", "Mechanical (caster) trail at the ground: how far ahead of the contact centre the "
                            "front steering axis meets the ground (K&C rig output; the pneumatic trail is in the "
-                           "tire's aligning moment), n", default=0.0, typical=(0.005, 0.04), ge=-0.05, le=0.15,
-                           symbol="n")
+                           "tire's aligning moment; the caster angle, for the caster's jacking moment, is the "
+                           "suspension's static_caster with its curve), n", default=0.0, typical=(0.005, 0.04),
+                           ge=-0.05, le=0.15, symbol="n")
     scrub_radius: quantity("m", "Scrub radius (kingpin offset at the ground): how far outboard of the point where "
                            "the front steering axis meets the ground the contact centre lies (negative: inboard), "
                            "r_s", default=0.0, typical=(-0.02, 0.06), ge=-0.1, le=0.15, symbol="r_s")
