@@ -63,9 +63,9 @@ MAX_ACTIVE_PER_SESSION = 3  # jobs waiting or running of one tab
 MAX_ACTIVE = 96  # jobs waiting or running in all: a lab of 30-40 students with two or three runs each (a waiting
 # job is a few kB of plain data; the round robin of the queue keeps a long one from holding back the others)
 KEEP_PER_SESSION = 10  # finished jobs kept per tab, for plotting and download (newest first)
-RESULT_BYTES_PER_SESSION = 48 * 2**20  # their channel arrays: one run of MAX_OUTPUT_ROWS fits (a test checks it
-# against the channel registry; with 193 channels one such run is 44 MiB)
-MAX_SESSIONS = 64  # open tabs; with the bytes above, at most 3 GiB of kept results in all
+RESULT_BYTES_PER_SESSION = 56 * 2**20  # their channel arrays: one run of MAX_OUTPUT_ROWS fits (a test checks it
+# against the channel registry; with 212 channels one such run is 48.5 MiB)
+MAX_SESSIONS = 64  # open tabs; with the bytes above, at most 3.5 GiB of kept results in all
 SESSION_IDLE_S = 900.0  # a tab unseen for 15 minutes may be closed to make room for a new one (a reload leaves one)
 JOB_TIME_LIMIT_S = 600.0  # wall-clock limit of one job (a first run may compile the loop for a minute or two)
 
