@@ -38,10 +38,16 @@ def _held_steer(angle=HELD, duration=4.0):
                     duration=duration, name="held_steer")
 
 
+# the library car's own steering geometry and power assist taken out: each test puts in what it checks
+NO_GEOMETRY = {"steering.kingpin_inclination": 0.0, "steering.scrub_radius": 0.0, "steering.caster_trail": 0.0,
+               "steering.steering_arm": None, "steering.assist_input_torque": None, "steering.assist_speed": None,
+               "steering.assist_torque": None}
+
+
 @pytest.fixture(scope="module")
 def geometry_car(car):
     """The default car with a mechanical trail and a steering arm (no inclination, caster angle or scrub)."""
-    return car.with_changes({"steering.caster_trail": TRAIL, "steering.steering_arm": ARM})
+    return car.with_changes({**NO_GEOMETRY, "steering.caster_trail": TRAIL, "steering.steering_arm": ARM})
 
 
 @pytest.fixture(scope="module")
@@ -206,7 +212,7 @@ def test_features_off_reproduce_the_runs_from_before_the_steering_system(name):
 
 
 def test_bad_steering_data_names_the_field():
-    car = vdlab.load_vehicle("compact_hatchback")
+    car = vdlab.load_vehicle("compact_hatchback").with_changes(NO_GEOMETRY)
     with pytest.raises(InputError, match="assist_torque has 3 values, expected 1 speeds x 2 torque points"):
         car.with_changes({"steering.assist_input_torque": [0.0, 5.0], "steering.assist_speed": [0.0],
                           "steering.assist_torque": [0.0, 5.0, 6.0]})

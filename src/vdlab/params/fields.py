@@ -145,9 +145,13 @@ def curve(unit: str, description: str, *, default: Any = UNSET, typical=None, sy
           optional: bool = False, min_length: int = 1, limits=None, gt=None, ge=None, lt=None, le=None,
           **extra):
     """A table column in ``unit``: a list of numbers or unit strings, each inside ``limits``."""
+    from annotated_types import MinLen
+
     bounds = Bounds.declare(typical, gt, ge, lt, le, limits)
-    base = tuple[float, ...] | None if optional else tuple[float, ...]
-    field = Field(default=default, description=description, min_length=min_length,
+    # the length applies to the table, not to None: an optional curve can be cleared again (with_changes, --set)
+    table = Annotated[tuple[float, ...], MinLen(min_length)]
+    base = table | None if optional else table
+    field = Field(default=default, description=description,
                   json_schema_extra=_meta(unit, description, typical, symbol, bounds, {"curve": True, **extra}))
     convert = _curve_converter(unit, bounds)
     return Annotated[base, BeforeValidator(_optional(convert) if optional else convert), field]
