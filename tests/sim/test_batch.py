@@ -56,12 +56,14 @@ def test_kept_channels_are_the_full_runs_columns(car):
 
 
 def _forked_batch(setups):
-    return batch.run_cases(setups).channels
+    return batch.run_cases(setups).channels, [str(s) for s in batch.run_batch.signatures]
 
 
 def test_a_process_forked_after_a_batch_runs_batches_too(car):
     """GNU OpenMP is not fork-safe: with it, a child forked after the parent's parallel run hangs at its first
-    parallel launch (a sweep's worker pool, the app's job workers). vdlab.jit picks a fork-safe layer."""
+    parallel launch (a sweep's worker pool, the app's job workers). vdlab.jit picks a fork-safe layer.
+    The set-ups reach the child through pickle, which makes their read-only arrays writeable: the child must
+    still run the kernel's one compiled signature, not compile a second one (a minute or two)."""
     import multiprocessing
 
     import numba
@@ -70,8 +72,9 @@ def test_a_process_forked_after_a_batch_runs_batches_too(car):
     here = batch.run_cases(setups).channels
     assert numba.threading_layer() in ("tbb", "workqueue")
     with multiprocessing.get_context("fork").Pool(1) as pool:
-        there = pool.apply_async(_forked_batch, (setups,)).get(timeout=60)  # a hang fails here, not the suite
+        there, signatures = pool.apply_async(_forked_batch, (setups,)).get(timeout=60)  # a hang fails here
     assert np.array_equal(here, there)
+    assert signatures == [str(s) for s in batch.run_batch.signatures]
 
 
 def _module_metric(result):

@@ -260,6 +260,7 @@ def _sizes(ex) -> tuple[int, int, int]:
 def _run_group(cases: list[CaseSetup], group: list[int], keep, stop_on_standstill, channels, rows, codes, final):
     """One kernel call for a group of cases (:func:`_groups`, case indices ``group``): their rows, row counts,
     stop codes and final run data go to ``channels``, ``rows``, ``codes`` and ``final`` at those indices."""
+    from vdlab.model.contact import pack_road
     from vdlab.sim.integrators import MULTISTEP, TABLEAUS
 
     ex = cases[0].run.ex
@@ -282,9 +283,12 @@ def _run_group(cases: list[CaseSetup], group: list[int], keep, stop_on_standstil
     out = np.zeros((len(cases), n_rows, keep.size))
     rows_g = np.zeros(len(cases), dtype=np.int64)
     codes_g = np.zeros(len(cases), dtype=np.int64)
+    # read-only, the one signature warm_up compiles: a set-up sent to a worker process comes back from pickle
+    # with writeable arrays, and the kernel would compile a second signature there (a minute or two)
+    road = pack_road(cases[0].road)
     run_batch(xg, np.ascontiguousarray(np.stack([m.P for m in models])),
               np.ascontiguousarray(np.stack([m.tire_model for m in models])),
-              np.ascontiguousarray(np.stack([m.tire_p for m in models])), tables, cases[0].road, inputs,
+              np.ascontiguousarray(np.stack([m.tire_p for m in models])), tables, road, inputs,
               input_index, float(cases[0].run.input_dt), float(dt), float(total), record_every,
               1.0 if stop_on_standstill else 0.0, keep, out, rows_g, codes_g, run_data,
               np.ascontiguousarray(np.stack([s.driver.record for s in cases])), paths, profiles, path_index,
