@@ -9,7 +9,7 @@ COMPILED := $(VENV)/.compiled
 # the compiled model is cached per version of the sources: compile it again ahead when one changes
 SOURCES := $(shell find src/vdlab -name '*.py' 2>/dev/null)
 
-.PHONY: run test fuzz bench docs clean
+.PHONY: run test test-long fuzz bench docs clean
 
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -28,6 +28,10 @@ run: $(COMPILED)
 
 test: $(COMPILED)
 	$(BIN)/python -m pytest
+
+# the cases that make test leaves out (marker long): more cases of a point it proves with one
+test-long: $(COMPILED)
+	$(BIN)/python -m pytest -m long
 
 # the fuzz campaigns (readers, CLI, app callbacks) and the property tests, each for longer than make test gives them
 fuzz: $(STAMP)

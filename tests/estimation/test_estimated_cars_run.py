@@ -5,6 +5,11 @@ with finite metrics.
 This is the second half of the estimation's promise (the first, that its key outputs are close to the full
 car's, is tests/estimation/test_leave_one_out.py): a file that validates but that a standard test cannot run,
 or runs into a non-finite state, would leave a student with nothing. About 9 s per car.
+
+``make test`` runs the catalogue on one estimated car, the library's default; the five others run in
+``make test-long`` (marker ``long``). One car is enough for the default run: every car goes through the same
+estimation and the same maneuvers, and ``vdlab check`` still reads each car's estimated file here; what the
+other five add is their brochure numbers, which a change of the estimation or a maneuver can still trip.
 """
 
 import math
@@ -31,11 +36,22 @@ def _may_be_nan(entry, name: str) -> bool:
 ENGINE_CARS = [n for n in vdlab.list_vehicles() if vdlab.load_vehicle(n).data.electric_drive is None]
 
 
+REPRESENTATIVE = "compact_hatchback"  # the library's default car, the one make test takes through the catalogue
+_written: dict = {}
+
+
+def _estimated_file(name: str, tmp_path_factory):
+    """The car estimated from its brochure and written to a file (once per session and car)."""
+    if name not in _written:
+        path = tmp_path_factory.mktemp("estimated") / f"{name}.toml"
+        estimate(brochure(vdlab.load_vehicle(name))).save(path)
+        _written[name] = path
+    return _written[name]
+
+
 @pytest.fixture(scope="module", params=ENGINE_CARS)
 def estimated_file(request, tmp_path_factory):
-    path = tmp_path_factory.mktemp("estimated") / f"{request.param}.toml"
-    estimate(brochure(vdlab.load_vehicle(request.param))).save(path)
-    return path
+    return _estimated_file(request.param, tmp_path_factory)
 
 
 def test_the_catalogue_has_the_standard_tests():
@@ -43,12 +59,19 @@ def test_the_catalogue_has_the_standard_tests():
     assert len(names) >= 15 and {"constant_radius", "sine_with_dwell", "double_lane_change"} <= names
 
 
+def test_the_default_run_takes_an_estimated_car_through_the_catalogue():
+    assert REPRESENTATIVE in ENGINE_CARS  # else every car of the catalogue test would be left to make test-long
+
+
 def test_vdlab_check_accepts_the_estimated_file(estimated_file):
     result = CliRunner().invoke(app, ["check", str(estimated_file)])
     assert result.exit_code == 0, result.output
 
 
-def test_every_standard_maneuver_runs_on_the_estimated_car(estimated_file):
+@pytest.mark.parametrize("name", [name if name == REPRESENTATIVE else pytest.param(name, marks=pytest.mark.long)
+                                  for name in ENGINE_CARS])
+def test_every_standard_maneuver_runs_on_the_estimated_car(name, tmp_path_factory):
+    estimated_file = _estimated_file(name, tmp_path_factory)
     car = vdlab.load_vehicle(estimated_file)
     failures = []
     for entry in STANDARD:
