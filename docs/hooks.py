@@ -120,10 +120,8 @@ def on_config(config, **kwargs):
 
 # The launcher of an example script: every PNG a figure saves gets its SVG twin (same name, same figure, no
 # date in it, so a rerun writes the same file); then the script runs as `python script.py` would run it.
-_LAUNCHER = r'''
+SVG_TWINS = r'''
 import os
-import runpy
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -144,6 +142,12 @@ def savefig(self, fname, **kwargs):
 
 
 Figure.savefig = savefig
+'''
+_LAUNCHER = SVG_TWINS + r'''
+import runpy
+import sys
+from pathlib import Path
+
 script = sys.argv[1]
 sys.argv = sys.argv[1:]
 sys.path[0] = str(Path(script).resolve().parent)
@@ -158,10 +162,14 @@ def _example_scripts() -> list[Path]:
 _script_doc = example_notebooks.script_doc  # (title, body) from the module docstring of a script
 
 
+def _run_dir(script: Path, digest: str) -> Path:
+    key = hashlib.sha256(script.read_bytes() + _LAUNCHER.encode() + digest.encode()).hexdigest()[:16]
+    return CACHE / f"{script.stem}-{key}"
+
+
 def _run_example(script: Path, digest: str) -> dict:
     """Run one example (or reuse its cached run): {"output", "figures": [Path], "dir"}."""
-    key = hashlib.sha256(script.read_bytes() + _LAUNCHER.encode() + digest.encode()).hexdigest()[:16]
-    out_dir = CACHE / f"{script.stem}-{key}"
+    out_dir = _run_dir(script, digest)
     meta = out_dir / "run.json"
     if meta.is_file():
         data = json.loads(meta.read_text(encoding="utf-8"))
@@ -176,6 +184,17 @@ def _run_example(script: Path, digest: str) -> dict:
     if proc.returncode != 0:
         raise PluginError(f"worked example {script.name} failed (exit {proc.returncode}):\n{proc.stdout[-3000:]}\n"
                           f"{proc.stderr[-5000:]}")
+    run = store_example_run(script, proc.stdout, work, digest)
+    shutil.rmtree(work, ignore_errors=True)
+    return run
+
+
+def store_example_run(script: Path, output: str, work: Path, digest: str | None = None) -> dict:
+    """Keep a finished run of ``script`` (its printed ``output``, the figures it saved under ``work``, with the
+    launcher's SVG twins) as the cached run that a build shows: tests/docs/test_examples.py stores its notebook
+    runs here, so that a test session runs each example once."""
+    out_dir = _run_dir(script, digest or _digest())
+    meta = out_dir / "run.json"
     figures = sorted(p.relative_to(work) for p in work.rglob("*") if p.suffix.lower() in FIGURE_SUFFIXES)
     for old in CACHE.glob(f"{script.stem}-*"):
         shutil.rmtree(old, ignore_errors=True)
@@ -183,9 +202,8 @@ def _run_example(script: Path, digest: str) -> dict:
     for f in figures:
         (out_dir / f).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(work / f, out_dir / f)
-    meta.write_text(json.dumps({"output": proc.stdout, "figures": [str(f) for f in figures]}), encoding="utf-8")
-    shutil.rmtree(work, ignore_errors=True)
-    return {"output": proc.stdout, "figures": [out_dir / f for f in figures], "dir": out_dir}
+    meta.write_text(json.dumps({"output": output, "figures": [str(f) for f in figures]}), encoding="utf-8")
+    return {"output": output, "figures": [out_dir / f for f in figures], "dir": out_dir}
 
 
 def _example_page(script: Path, run: dict) -> str:

@@ -11,9 +11,16 @@ theory and simulation drifting apart (or a notebook that does not run). Every
 example must also print its numbers and save at least one figure for its page.
 One kernel per notebook: its first simulation loads the compiled run loop
 from numba's cache, as a script's process does.
+
+The kernel starts with the manual build's launcher wrap of ``Figure.savefig``
+(``docs/hooks.py``: an SVG twin of every PNG), and a run that passes is stored
+as the build's cached run of the script (``hooks.store_example_run``): the
+manual's build in the same session (tests/docs/test_docs.py, run after this
+module) shows these runs instead of running every example a second time.
 """
 
 import ast
+import importlib.util
 import os
 import shutil
 from pathlib import Path
@@ -29,6 +36,20 @@ from vdlab.errors import InputError
 EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
 SCRIPTS = sorted(p for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
 TIMEOUT = 600  # s per cell, the manual build's limit per example (docs/hooks.py)
+HOOKS = EXAMPLES.parent / "hooks.py"
+
+
+def _hooks():
+    """The manual's build hooks (docs/hooks.py), or None without the docs dependencies (no build to share with)."""
+    if importlib.util.find_spec("mkdocs") is None:
+        return None
+    spec = importlib.util.spec_from_file_location("vdlab_manual_hooks", HOOKS)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+HOOKS_MODULE = _hooks()
 
 
 def _execute(script: Path, folder: Path) -> nbformat.NotebookNode:
@@ -41,8 +62,13 @@ def _execute(script: Path, folder: Path) -> nbformat.NotebookNode:
         for f in data:
             shutil.copy2(f, folder / example_notebooks.DATA_FOLDER / f.name)
     env = {**os.environ, "MPLBACKEND": "Agg", "VDLAB_EXAMPLE_OUT": str(folder)}
+    extra = ["--HistoryManager.enabled=False"]  # no history database to write
+    if HOOKS_MODULE is not None:  # the build's SVG twins, run in a namespace of their own (no name left to the cells)
+        twins = folder.parent / f"{folder.name}-svg-twins.py"
+        twins.write_text(HOOKS_MODULE.SVG_TWINS, encoding="utf-8")
+        extra.append(f"--IPKernelApp.exec_lines=exec(open({str(twins)!r}).read(), {{'__name__': 'svg_twins'}})")
     client = NotebookClient(nb, timeout=TIMEOUT, kernel_name="python3", resources={"metadata": {"path": str(folder)}},
-                            extra_arguments=["--HistoryManager.enabled=False"])  # no history database to write
+                            extra_arguments=extra)
     client.execute(env=env)
     return nb
 
@@ -66,6 +92,10 @@ def test_example_notebook_runs_and_agrees(script, tmp_path):
     assert _printed(nb).strip(), f"{script.name} printed nothing"
     figures = [p for p in tmp_path.rglob("*") if p.suffix.lower() in (".png", ".svg")]
     assert figures, f"{script.name} saved no figure in VDLAB_EXAMPLE_OUT"
+    if HOOKS_MODULE is not None:
+        twins = {p.with_suffix(".svg") for p in figures if p.suffix.lower() == ".png"}
+        assert twins <= set(figures), f"{script.name}: a PNG without the SVG twin the manual links"
+        HOOKS_MODULE.store_example_run(script, _printed(nb), tmp_path)
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=[p.stem for p in SCRIPTS])
