@@ -26,8 +26,10 @@ $(COMPILED): $(STAMP) $(SOURCES)
 run: $(COMPILED)
 	$(BIN)/vdlab app --host 127.0.0.1 --port 8050
 
+# the suite on TEST_WORKERS processes (pytest-xdist), in the groups that tests/conftest.py gives them
+TEST_WORKERS ?= 2
 test: $(COMPILED)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder
 
 # the cases that make test leaves out (marker long): more cases of a point it proves with one
 test-long: $(COMPILED)

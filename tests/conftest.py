@@ -5,19 +5,81 @@ in ``tests/validation/`` write (``vdlab.docs_gen.record_validation``); pytest
 collects files in path order (``tests/docs`` before ``tests/validation``), so
 the docs tests are moved to the end of the session, after every case has
 been recorded.
+
+Run in parallel (``make test``: pytest-xdist, ``--dist loadgroup``), each
+worker runs whole groups, in this order: a module is a group (its module
+fixtures, a server or a browser, start once); every module that records
+validation cases, the worked examples (they fill the build's cache of example
+runs) and the build are one group, ``manual``, so that the build comes after
+every record and every example run; and the browser tests are one group,
+``browser``, one Chromium at a time (their timings, such as the 3-D view's
+frame rate, were set for one).
 """
 
+import collections
+import sys
+from functools import lru_cache
 from pathlib import Path
 
 import pytest
 
 import vdlab
 
-_DOCS_BUILD = Path(__file__).resolve().parent / "docs" / "test_docs.py"
+TESTS = Path(__file__).resolve().parent
+_DOCS_BUILD = TESTS / "docs" / "test_docs.py"
+_EXAMPLES = TESTS / "docs" / "test_examples.py"
+_BROWSER = ("sync_playwright", "open_page(")  # a module that drives Chromium calls one of these
+
+
+@lru_cache(maxsize=None)
+def xdist_group(path: Path) -> str:
+    """The group of a test module's tests when the suite runs on several workers."""
+    text = path.read_text(encoding="utf-8")
+    if path in (_DOCS_BUILD, _EXAMPLES) or "record_validation(" in text:
+        return "manual"
+    if any(call in text for call in _BROWSER):
+        return "browser"
+    return path.relative_to(TESTS).as_posix()
 
 
 def pytest_collection_modifyitems(session, config, items):
     items.sort(key=lambda item: Path(str(item.fspath)).resolve() == _DOCS_BUILD)  # stable: only moves those
+    if getattr(config.option, "dist", "no") == "loadgroup":
+        for item in items:
+            item.add_marker(pytest.mark.xdist_group(xdist_group(Path(str(item.fspath)).resolve())))
+        # the two long groups first, one to each worker (make test keeps this order: --no-loadscope-reorder)
+        items.sort(key=lambda item: {"browser": 0, "manual": 1}.get(xdist_group(Path(str(item.fspath)).resolve()), 2))
+
+
+# ------------------------------------------------------------------ the fuzz campaign's counts
+
+_worker_fuzz: dict = {"seconds": None, "outcomes": collections.defaultdict(collections.Counter)}
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error):
+    """A pytest-xdist worker has finished: add its fuzz counts (tests/fuzz/conftest.py) to the others'."""
+    sent = getattr(node, "workeroutput", {}).get("fuzz")
+    if sent and sent["outcomes"]:
+        _worker_fuzz["seconds"] = sent["seconds"]
+        for campaign, counts in sent["outcomes"].items():
+            _worker_fuzz["outcomes"][campaign].update(counts)
+
+
+def pytest_terminal_summary(terminalreporter):
+    """The fuzz campaign's outcome counts (``tests/fuzz/fuzzing.py``), of this process or of every worker."""
+    fuzzing = sys.modules.get("fuzzing")
+    if _worker_fuzz["outcomes"]:
+        seconds, outcomes = _worker_fuzz["seconds"], _worker_fuzz["outcomes"]
+    elif fuzzing is not None and fuzzing.OUTCOMES:
+        seconds, outcomes = fuzzing.total_seconds(), fuzzing.OUTCOMES
+    else:
+        return
+    terminalreporter.section(f"fuzz campaign ({seconds:g} s budget; VDLAB_FUZZ_SECONDS)")
+    for campaign, counts in sorted(outcomes.items()):
+        total = sum(counts.values())
+        parts = ", ".join(f"{n} {what}" for what, n in counts.most_common())
+        terminalreporter.write_line(f"{campaign}: {total} inputs: {parts}")
 
 
 @pytest.fixture(scope="session")

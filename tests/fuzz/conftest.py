@@ -1,17 +1,14 @@
-"""The fuzz campaign of the input readers (see ``fuzzing.py``): its outcome counts are printed at the end."""
+"""The fuzz campaign of the input readers (see ``fuzzing.py``): its outcome counts are printed at the end
+(tests/conftest.py prints them, the counts of every worker when the suite runs on several)."""
 
 import pytest
 from fuzzing import OUTCOMES, total_seconds
 
 
-def pytest_terminal_summary(terminalreporter):
-    if not OUTCOMES:
-        return
-    terminalreporter.section(f"fuzz campaign ({total_seconds():g} s budget; VDLAB_FUZZ_SECONDS)")
-    for campaign, counts in OUTCOMES.items():
-        total = sum(counts.values())
-        parts = ", ".join(f"{n} {what}" for what, n in counts.most_common())
-        terminalreporter.write_line(f"{campaign}: {total} inputs: {parts}")
+def pytest_sessionfinish(session):
+    if hasattr(session.config, "workeroutput"):  # a pytest-xdist worker: its counts go to the controller
+        session.config.workeroutput["fuzz"] = {"seconds": total_seconds(),
+                                               "outcomes": {c: dict(n) for c, n in OUTCOMES.items()}}
 
 
 @pytest.fixture(autouse=True)
