@@ -26,10 +26,12 @@ $(COMPILED): $(STAMP) $(SOURCES)
 run: $(COMPILED)
 	$(BIN)/vdlab app --host 127.0.0.1 --port 8050
 
-# the suite on TEST_WORKERS processes (pytest-xdist), in the groups that tests/conftest.py gives them
-TEST_WORKERS ?= 2
+# TEST_WORKERS=2: the suite on two processes (pytest-xdist), in the groups that tests/conftest.py gives them;
+# not yet the default: a run on a loaded 2-core machine timed out in browser tests
+TEST_WORKERS ?= 1
+PARALLEL := $(if $(filter-out 1,$(TEST_WORKERS)),-n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder)
 test: $(COMPILED)
-	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder
+	$(BIN)/python -m pytest $(PARALLEL)
 
 # the cases that make test leaves out (marker long): more cases of a point it proves with one
 test-long: $(COMPILED)

@@ -6,8 +6,8 @@ collects files in path order (``tests/docs`` before ``tests/validation``), so
 the docs tests are moved to the end of the session, after every case has
 been recorded.
 
-Run in parallel (``make test``: pytest-xdist, ``--dist loadgroup``), each
-worker runs whole groups, in this order: a module is a group (its module
+Run in parallel (``make test TEST_WORKERS=2``: pytest-xdist, ``--dist
+loadgroup``), each worker runs whole groups, in this order: a module is a group (its module
 fixtures, a server or a browser, start once); every module that records
 validation cases, the worked examples (they fill the build's cache of example
 runs) and the build are one group, ``manual``, so that the build comes after
@@ -44,7 +44,7 @@ def xdist_group(path: Path) -> str:
 
 def pytest_collection_modifyitems(session, config, items):
     items.sort(key=lambda item: Path(str(item.fspath)).resolve() == _DOCS_BUILD)  # stable: only moves those
-    if getattr(config.option, "dist", "no") == "loadgroup":
+    if getattr(config.option, "loadgroup", False):  # an xdist worker of --dist loadgroup (its own dist is "no")
         for item in items:
             item.add_marker(pytest.mark.xdist_group(xdist_group(Path(str(item.fspath)).resolve())))
         # the two long groups first, one to each worker (make test keeps this order: --no-loadscope-reorder)
