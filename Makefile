@@ -9,7 +9,7 @@ COMPILED := $(VENV)/.compiled
 # the compiled model is cached per version of the sources: compile it again ahead when one changes
 SOURCES := $(shell find src/vdlab -name '*.py' 2>/dev/null)
 
-.PHONY: run test fuzz bench docs clean
+.PHONY: run test test-long fuzz bench docs clean
 
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -26,8 +26,16 @@ $(COMPILED): $(STAMP) $(SOURCES)
 run: $(COMPILED)
 	$(BIN)/vdlab app --host 127.0.0.1 --port 8050
 
+# TEST_WORKERS=2: the suite on two processes (pytest-xdist), in the groups that tests/conftest.py gives them;
+# not yet the default: a run on a loaded 2-core machine timed out in browser tests
+TEST_WORKERS ?= 1
+PARALLEL := $(if $(filter-out 1,$(TEST_WORKERS)),-n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder)
 test: $(COMPILED)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest $(PARALLEL)
+
+# the cases that make test leaves out (marker long): more cases of a point it proves with one
+test-long: $(COMPILED)
+	$(BIN)/python -m pytest -m long
 
 # the fuzz campaigns (readers, CLI, app callbacks) and the property tests, each for longer than make test gives them
 fuzz: $(STAMP)
