@@ -47,7 +47,9 @@ def test_path_sources_and_defaults():
 def test_channel_ownership():
     inf = math.inf
     c = ClosedLoop(path=LINE, speed=10.0).control_times()
-    assert np.all(c[0] == [inf, inf, inf, inf, inf, -inf, -inf, -inf]) and np.all(c[1] == inf)  # not friction, wind
+    # the driver owns steering, pedals, clutch and gear; never friction, wind or the steering-torque inputs
+    assert np.all(c[0] == [inf, inf, inf, inf, inf, -inf, -inf, -inf, -inf, -inf]) and np.all(c[1] == inf)
+    assert c[0, IN.IN_STEERING_TORQUE] == c[0, IN.IN_STEERING_BY_TORQUE] == -inf
     c = ClosedLoop(path=LINE, speed=10.0, hold_steering_from=3.0, speed_control_until=3.0,
                    brake=Step(3.0, 1.0)).control_times()
     assert c[0, IN.IN_STEERING_WHEEL] == 3.0 and c[1, IN.IN_STEERING_WHEEL] == 3.0

@@ -89,6 +89,7 @@ from __future__ import annotations
 import numpy as np
 
 from vdlab.jit import jit
+from vdlab.model.suspension import table_segment
 
 __all__ = ["curve_change", "compliance_steer", "compliance_inclination", "kinematic_curve", "hermite_slopes",
            "camber_force_slope", "compliance_lateral_force", "KC_CAMBER", "KC_TOE", "KC_CASTER", "KC_TRACK",
@@ -127,14 +128,7 @@ def kinematic_curve(linear, quadratic, tables, offset, n, smooth, travel):
     if offset < 0:
         return curve_change(linear, quadratic, travel), linear + 2.0 * quadratic * travel
     z0, f0, d0 = offset, offset + n, offset + 2 * n
-    if travel <= tables[z0]:
-        k = 0
-    elif travel >= tables[z0 + n - 1]:
-        k = n - 2
-    else:
-        k = 0
-        while tables[z0 + k + 1] < travel:
-            k += 1
+    k = table_segment(tables, z0, n, travel)
     za, zb = tables[z0 + k], tables[z0 + k + 1]
     fa, fb = tables[f0 + k], tables[f0 + k + 1]
     h = zb - za

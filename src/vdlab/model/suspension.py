@@ -25,7 +25,21 @@ from __future__ import annotations
 
 from vdlab.jit import jit
 
-__all__ = ["damper_force", "spring_force", "stop_force", "jacking_force"]
+__all__ = ["damper_force", "spring_force", "stop_force", "jacking_force", "table_segment"]
+
+
+@jit
+def table_segment(tables, start, n, x):
+    """Segment k (0 .. n - 2) of ``x`` on the increasing points ``tables[start:start + n]``: the first segment
+    below them, the last above (so that the end slopes continue), else the one with its points around x."""
+    if x <= tables[start]:
+        return 0
+    if x >= tables[start + n - 1]:
+        return n - 2
+    k = 0
+    while tables[start + k + 1] < x:
+        k += 1
+    return k
 
 
 @jit
@@ -36,14 +50,7 @@ def damper_force(tables, offset, n, velocity):
     """
     v0 = offset
     f0 = offset + n
-    if velocity <= tables[v0]:
-        k = 0
-    elif velocity >= tables[v0 + n - 1]:
-        k = n - 2
-    else:
-        k = 0
-        while tables[v0 + k + 1] < velocity:
-            k += 1
+    k = table_segment(tables, v0, n, velocity)
     va, vb = tables[v0 + k], tables[v0 + k + 1]
     fa, fb = tables[f0 + k], tables[f0 + k + 1]
     return fa + (fb - fa) * (velocity - va) / (vb - va)  # piecewise-linear damper curve
