@@ -434,6 +434,8 @@ def _pack_kc_curves(sp, w, put, P, tables, tire_point, tm, fz0, r0, pressure):
     vx = 10.0
     fy = [tire_point(tm.model_id, tm.p, fz0, 0.0, 0.0, g, vx, vx / r0, pressure, 1.0)[OUT_FY] for g in (-h, h)]
     put("camber_stiffness", (fy[1] - fy[0]) / (2 * h), w)
+
+
 def _pack_steering_system(vehicle, P, put, tables) -> None:
     """The steering system's slots (:mod:`vdlab.model.steering_system`): front axis geometry, column, gear
     dynamics and the assist table."""

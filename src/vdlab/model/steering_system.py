@@ -100,6 +100,7 @@ from vdlab.model.pack import P_ASSIST_INPUTS, P_ASSIST_OFFSET, P_ASSIST_SPEEDS, 
     P_COLUMN_COMPLIANCE, P_KINGPIN_INCLINATION_LIFT, P_KINGPIN_LEVER, P_KINGPIN_TRAIL, P_RACK_INERTIA, \
     P_SCRUB_RADIUS, P_STEERING_ARM_INVERSE, P_STEERING_DAMPING, P_STEERING_FRICTION, P_STEERING_RATIO, \
     P_STEERING_WHEEL_INERTIA, P_STEERING_WHEEL_STOP
+from vdlab.model.suspension import table_segment
 from vdlab.model.state import X_STEERING_PINION, X_STEERING_PINION_RATE, X_U
 from vdlab.sim.channels import CH_ASSIST_TORQUE, CH_CASTER, CH_COLUMN_TWIST, CH_FX, CH_FY, CH_FZ, CH_KINGPIN_MOMENT_FL, \
     CH_MZ, CH_RACK_FORCE, CH_STEER_ANGLE, CH_STEERING_WHEEL_ANGLE, CH_STEERING_WHEEL_TORQUE
@@ -128,28 +129,14 @@ def kingpin_moment(fx, fy, fz, mz, delta, side, trail, scrub, lever, kpi_lift, s
 
 
 @jit
-def _segment(tables, off, n_in, torque):
-    """Segment k and weight u of ``torque`` >= 0 on the input points ``tables[off:off + n_in]`` (held beyond
-    the last: k = n_in - 2, u = 1)."""
-    for k in range(n_in - 1):
-        t1 = tables[off + k + 1]
-        if torque <= t1:
-            t0 = tables[off + k]
-            return k, (torque - t0) / (t1 - t0)
-    return n_in - 2, 1.0
-
-
-@jit
-def _speed_weight(tables, off, n_sp, speed):
-    """Row j and weight w of ``speed`` on the speeds ``tables[off:off + n_sp]`` (held at both ends)."""
-    if n_sp == 1 or speed <= tables[off]:
+def _held_segment(tables, off, n, x):
+    """Segment k and weight u in [0, 1] of ``x`` on the increasing points ``tables[off:off + n]``, held at both
+    ends (u = 0 below the first point, 1 above the last); one point: (0, 0)."""
+    if n == 1:
         return 0, 0.0
-    for j in range(n_sp - 1):
-        s1 = tables[off + j + 1]
-        if speed <= s1:
-            s0 = tables[off + j]
-            return j, (speed - s0) / (s1 - s0)
-    return n_sp - 2, 1.0
+    k = table_segment(tables, off, n, x)
+    x0, x1 = tables[off + k], tables[off + k + 1]
+    return k, min(max((x - x0) / (x1 - x0), 0.0), 1.0)
 
 
 @jit
@@ -169,8 +156,8 @@ def assist_torque(bar_torque, speed, tables, off, n_in, n_sp):
     last points, odd in the torque. ``off`` < 0: no assist (0)."""
     if off < 0:
         return 0.0
-    j, w = _speed_weight(tables, off + n_in, n_sp, abs(speed))
-    k, u = _segment(tables, off, n_in, abs(bar_torque))
+    j, w = _held_segment(tables, off + n_in, n_sp, abs(speed))
+    k, u = _held_segment(tables, off, n_in, abs(bar_torque))
     a0 = _boost_at_point(tables, off, n_in, n_sp, j, w, k)
     a1 = _boost_at_point(tables, off, n_in, n_sp, j, w, k + 1)
     value = a0 + u * (a1 - a0)
@@ -185,7 +172,7 @@ def holding_torque(load, speed, tables, off, n_in, n_sp):
     target = -load
     if off < 0:
         return target
-    j, w = _speed_weight(tables, off + n_in, n_sp, abs(speed))
+    j, w = _held_segment(tables, off + n_in, n_sp, abs(speed))
     goal = abs(target)
     f0 = 0.0  # T_B + T_A at the first point (0, 0)
     for k in range(n_in - 1):
