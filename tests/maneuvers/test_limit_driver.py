@@ -84,6 +84,13 @@ def test_learning_update_steers_against_the_error_ahead():
         learning_gain(15.0, 2.6, 0.0, 0.5, 0.5)
 
 
+@pytest.mark.parametrize("key, value", [("practice_runs", -1), ("learning_rate", 0.0), ("learning_lead", "-0.5 s"),
+                                        ("learning_smoothing", math.nan)])
+def test_bad_practice_values_name_the_field(key, value):
+    with pytest.raises(InputError, match=key):
+        run("obstacle_avoidance", "compact_hatchback", speed="60 km/h", **{key: value})
+
+
 def test_a_learned_table_is_checked():
     path = [(0.0, 0.0), (100.0, 0.0)]
     with pytest.raises(InputError, match="learned_steering"):

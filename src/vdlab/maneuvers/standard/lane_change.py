@@ -42,15 +42,16 @@ def _track(kind, vehicle, values):
     return iso3888_2(w, side=values["side"], b5=values["b5"])
 
 
-def trial(kind, vehicle, values, ex, speed, learned=None):
+def trial(kind, vehicle, values, ex, speed, learned=None, line=None):
     """One closed-loop run through the track at entry ``speed`` (``learned``: the driver's learned steering
-    table (s, δ), :mod:`vdlab.driver.practice`); returns (Result, metrics row)."""
+    table (s, δ), :mod:`vdlab.driver.practice`; ``line``: the driver's line (x, y) when already planned for this
+    speed, else :func:`driver_line`); returns (Result, metrics row)."""
     ClosedLoop = require_closed_loop()
     from vdlab.maneuvers.closed_loop import DriverSettings
     from vdlab.sim.simulate import choose_gear
 
     track = _track(kind, vehicle, values)
-    x, y = driver_line(track, vehicle, values, speed)
+    x, y = line if line is not None else driver_line(track, vehicle, values, speed)
     pts = np.column_stack((x + LEAD_IN, y))  # the run starts at x = 0, section 1 at x = LEAD_IN
     duration = (LEAD_IN + track.length + RUN_OUT) / speed
     kw = dict(path=pts, speed=speed, initial_speed=speed, duration=duration, name=f"iso{kind}_trial",
@@ -125,15 +126,24 @@ def practised_trial(kind, vehicle, values, ex, speed, learned=None):
     counts the runs before it."""
     from vdlab.driver.practice import learning_gain, practice_update
 
+    problems = [Problem(k, f"got {values[k]!r}, expected a finite value > 0", values[k])
+                for k in ("learning_rate", "learning_lead", "learning_smoothing")
+                if not (math.isfinite(values[k]) and values[k] > 0)]
+    if values["practice_runs"] < 0:
+        problems.append(Problem("practice_runs", "expected at least 0 practice runs", values["practice_runs"]))
+    if problems:
+        raise InputError(problems)
     g = vehicle.data.general
     gain = learning_gain(vehicle.data.steering.ratio, g.wheelbase, speed, values["learning_lead"],
                          values["learning_rate"])
     lead = speed * values["learning_lead"]
-    for runs in range(int(values["practice_runs"]) + 1):
-        result, row = trial(kind, vehicle, values, ex, speed, learned)
+    line = driver_line(_track(kind, vehicle, values), vehicle, values, speed)  # one line for every run
+    last = int(values["practice_runs"])
+    for runs in range(last + 1):
+        result, row = trial(kind, vehicle, values, ex, speed, learned, line)
         row["practice_runs"] = float(runs)
-        if row["passed"] or runs == values["practice_runs"]:
-            return result, row, learned
+        if row["passed"] or runs == last:
+            break
         d = frame(result)
         s_run = d["path_distance"]
         if learned is None:
@@ -142,7 +152,7 @@ def practised_trial(kind, vehicle, values, ex, speed, learned=None):
         learned = (learned[0], practice_update(learned[0], learned[1], s_run,
                                                d["lateral_deviation"], lead, gain,
                                                values["learning_smoothing"], LEARNED_LIMIT))
-    raise AssertionError("unreachable: the last run returns")
+    return result, row, learned
 
 
 def run_search(kind):
