@@ -1,5 +1,6 @@
 """``vdlab kc``: the virtual K&C rig's table and one-line errors."""
 
+import pytest
 from typer.testing import CliRunner
 
 from vdlab.cli import app
@@ -11,8 +12,15 @@ def test_kc_prints_the_gradients():
     res = runner.invoke(app, ["kc", "compact_hatchback"])
     assert res.exit_code == 0, res.output
     assert "camber_gain" in res.output and "roll_steer" in res.output and "rad/N" in res.output
-    # no K&C data: the wheels keep the body's camber, a roll camber of 1 per radian of roll
+    # the file's camber curves: roll camber 1 + camber_gain t/2 (the wheel keeps the body's camber less the
+    # curve's change over the travel t φ/2), front 1 - 0.35 * 0.7745 = 0.7289, rear 1 - 0.1 * 0.76 = 0.924
     roll_row = next(line for line in res.output.splitlines() if "roll_camber" in line)
+    assert [float(x) for x in roll_row.replace("│", " ").split()[-4:]] == pytest.approx(
+        [0.7289, 0.7289, 0.924, 0.924], abs=1e-4)
+    # switched off, the wheels keep the body's camber: a roll camber of 1 per radian of roll
+    off = runner.invoke(app, ["kc", "compact_hatchback", "--kc-off"])
+    assert off.exit_code == 0, off.output
+    roll_row = next(line for line in off.output.splitlines() if "roll_camber" in line)
     assert roll_row.replace("│", " ").split()[-4:] == ["1", "1", "1", "1"]
 
 

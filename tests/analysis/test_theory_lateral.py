@@ -13,6 +13,7 @@ import pytest
 import vdlab
 from vdlab.analysis import lateral as lat
 from vdlab.errors import InputError
+from vdlab.params.schema import kc_off
 
 DUGOFF = {"tire.front.model": "dugoff", "tire.front.friction": 1.0, "tire.front.longitudinal_stiffness": 1.0e5,
           "tire.front.cornering_stiffness": 6.0e4, "tire.rear.model": "dugoff", "tire.rear.friction": 1.0,
@@ -23,7 +24,8 @@ U_HAND = 1380 / 2.636 * (1.608 / 120000 - 1.028 / 100000)
 
 @pytest.fixture(scope="module")
 def car():
-    return vdlab.load_vehicle("compact_hatchback").with_changes(DUGOFF)
+    # the K&C data off: the hand formulas are the textbook bicycle model's (the K&C terms have their own tests)
+    return vdlab.load_vehicle("compact_hatchback").with_changes({**DUGOFF, **kc_off()})
 
 
 @pytest.fixture(scope="module")

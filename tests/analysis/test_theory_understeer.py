@@ -231,8 +231,9 @@ def test_dugoff_tires_have_only_the_cornering_term():
     city = vdlab.load_vehicle("city_car")
     b = us.understeer_breakdown(city)
     for term, du in b.contributions.items():
-        if term != "cornering":
-            assert du == pytest.approx(0.0, abs=1e-9 * abs(b.gradient))
+        if term not in ("cornering",) + us.KC_TERMS:  # the K&C terms are the suspension's: roll and compliance
+            assert du == pytest.approx(0.0, abs=1e-9 * abs(b.gradient))   # steer act through C_α alone
+    assert b.contributions["roll_steer"] > 0.0 and b.contributions["force_compliance"] > 0.0
 
 
 def test_bad_terms_are_named():

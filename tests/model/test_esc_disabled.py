@@ -13,6 +13,7 @@ import numpy as np
 import vdlab
 from vdlab.maneuvers import OpenLoop
 from vdlab.maneuvers.signals import Ramp, Table
+from vdlab.params.schema import kc_off
 
 REFERENCE = Path(__file__).parents[1] / "data" / "esc_disabled_reference.csv"
 
@@ -20,8 +21,9 @@ REFERENCE = Path(__file__).parents[1] / "data" / "esc_disabled_reference.csv"
 def test_esc_off_reproduces_the_run_from_before_the_esc():
     names = REFERENCE.read_text().split("\n", 1)[0].split(",")
     ref = np.loadtxt(REFERENCE, delimiter=",", skiprows=1)  # decimal to float64: correctly rounded, exact here
-    # the reference predates the ESC and the aerodynamic side force (its slopes are zero in old files)
-    car = vdlab.load_vehicle("midsize_sedan").with_changes({
+    # the reference predates the ESC, the aerodynamic side force (its slopes are zero in old files) and the
+    # K&C data
+    car = vdlab.load_vehicle("midsize_sedan").with_changes({**kc_off(),
         "brakes.esc_enabled": False, "resistances.side_force_slope": 0.0, "resistances.yaw_moment_slope": 0.0,
         "resistances.roll_moment_slope": 0.0})
     man = OpenLoop(steering_wheel=Ramp(start=0.2, end=0.7, to_value=0.7),

@@ -1,4 +1,5 @@
-"""Without the new K&C data, two library cars run as they did before it existed, bit for bit.
+"""Without the new K&C data (switched off, or cleared), two library cars run as they did before it existed, bit
+for bit.
 
 ``tests/data/kc_defaults_reference.npz`` holds the run below (steer, then braking) of the compact hatchback
 (Magic Formula tires) and the city car (Dugoff tires), every channel at 10 Hz, as commit 54189a2 (the last one
@@ -15,7 +16,7 @@ import pytest
 import vdlab
 from vdlab.maneuvers import OpenLoop
 from vdlab.maneuvers.signals import Ramp, Table
-from vdlab.params.schema import kc_cleared
+from vdlab.params.schema import kc_cleared, kc_off
 
 REFERENCE = Path(__file__).parents[1] / "data" / "kc_defaults_reference.npz"
 
@@ -25,10 +26,8 @@ REFERENCE = Path(__file__).parents[1] / "data" / "kc_defaults_reference.npz"
 def test_a_car_without_the_new_kc_data_runs_as_before(car, cleared):
     ref = np.load(REFERENCE)
     names = list(ref[car + "_channels"])
-    # as shipped: the library cars' K&C data switched off; cleared: every coefficient zero, the switch on
-    vehicle = vdlab.load_vehicle(car)
-    if cleared:
-        vehicle = vehicle.with_changes(kc_cleared())
+    # switched off: the library car's K&C data kept but unused; cleared: every coefficient zero, the switch on
+    vehicle = vdlab.load_vehicle(car).with_changes(kc_cleared() if cleared else kc_off())
     man = OpenLoop(steering_wheel=Ramp(start=0.2, end=0.7, to_value=0.7),
                    brake=Table((0.0, 1.0, 1.1, 3.0), (0.0, 0.0, 0.6, 0.6)), initial_speed=25.0, duration=2.0,
                    name="reference")

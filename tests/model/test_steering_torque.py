@@ -23,6 +23,7 @@ from vdlab.errors import InputError
 from vdlab.maneuvers import OpenLoop
 from vdlab.maneuvers.signals import Ramp, Table
 from vdlab.model.steering_system import assist_torque, holding_torque, kingpin_moment
+from vdlab.params.schema import kc_off
 
 DATA = Path(__file__).parents[1] / "data"
 STEER_CHANNELS = ("steering_wheel_torque", "rack_force", "kingpin_moment_fl", "kingpin_moment_fr", "assist_torque",
@@ -160,11 +161,13 @@ def test_assist_lowers_the_drivers_torque_by_its_table(manual, geometry_car):
     assert df["steering_wheel_torque"].max() < 10.0  # inside the table's one segment
 
 
-def test_column_compliance_lags_the_road_wheels_by_the_torque_over_the_stiffness(manual, geometry_car):
+def test_column_compliance_lags_the_road_wheels_by_the_torque_over_the_stiffness(geometry_car):
+    # the K&C data off: the compliance steer of the two runs' different side forces would add to the lag
     stiffness = 100.0
-    car = geometry_car.with_changes({"steering.column_stiffness": stiffness, "steering.steering_damping": 0.3})
+    rigid_car = geometry_car.with_changes(kc_off())
+    car = rigid_car.with_changes({"steering.column_stiffness": stiffness, "steering.steering_damping": 0.3})
     df = vdlab.simulate(car, _held_steer()).df
-    last, rigid = df.iloc[-1], manual.iloc[-1]
+    last, rigid = df.iloc[-1], vdlab.simulate(rigid_car, _held_steer()).df.iloc[-1]
     ratio = car.data.steering.ratio
     torque = last["steering_wheel_torque"]
     assert last["column_twist"] == pytest.approx(torque / stiffness, rel=1e-12)  # T_B = k (δ_H - θ)
@@ -203,7 +206,9 @@ def test_features_off_reproduce_the_runs_from_before_the_steering_system(name):
     reference = DATA / f"steering_reference_{name}.csv"
     names = reference.read_text().split("\n", 1)[0].split(",")
     ref = np.loadtxt(reference, delimiter=",", skiprows=1)  # decimal to float64: correctly rounded, exact here
-    df = vdlab.simulate(name, "step_steer", duration=1.5, output_rate=10.0).df
+    # the reference predates the library's K&C data too
+    car = vdlab.load_vehicle(name).with_changes(kc_off())
+    df = vdlab.simulate(car, "step_steer", duration=1.5, output_rate=10.0).df
     assert np.array_equal(df.index.to_numpy(), ref[:, 0])
     # the same IEEE operations in the same order (vdlab.jit: no fastmath): 0 ulp, on every old channel
     np.testing.assert_array_max_ulp(df[names[1:]].to_numpy(), ref[:, 1:], maxulp=0)

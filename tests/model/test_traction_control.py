@@ -9,6 +9,7 @@ import vdlab
 from vdlab.analysis import performance as perf
 from vdlab.maneuvers.open_loop import OpenLoop
 from vdlab.maneuvers.standard import run
+from vdlab.params.schema import kc_off
 from vdlab.model.traction import drive_slip, tcs_brake_pressure, tcs_engine_reduction
 from vdlab.road.map import RoadMap
 
@@ -113,7 +114,7 @@ def test_acceleration_0_100_against_the_theory(car, tcs):
     instantly. With the traction control the run lies between the theory and the theory plus the two
     shifts' 0.3 s drive interruptions plus 0.1 s (the launch clutch), and beats it slightly there because the
     tire's peak μ_x (1.05 near κ = 0.1) exceeds the theory's μ = 1; without it the launch spins the front
-    wheels and the run takes 9.15 s as before the control existed (docs/theory/performance.md), 0.3 s
+    wheels and the run takes 9.13 s (docs/theory/performance.md; 9.15 s before the library's K&C data), 0.3 s
     (the spinning launch's loss in 0-20 km/h, same page) more than with it."""
     m = run("acceleration_0_100", car.with_changes({"brakes.tcs_enabled": tcs})).metrics
     theory, t = m["theory_time"], m["acceleration_time"]
@@ -121,7 +122,7 @@ def test_acceleration_0_100_against_the_theory(car, tcs):
     if tcs:
         assert theory <= t <= theory + 2 * 0.3 + 0.1
     else:
-        assert t == pytest.approx(9.147, abs=0.005)
+        assert t == pytest.approx(9.133, abs=0.005)
         on = run("acceleration_0_100", car.with_changes({"brakes.tcs_enabled": True})).metrics
         assert t - on["acceleration_time"] > 0.3
 
@@ -130,11 +131,16 @@ def test_gradeability_against_the_adhesion_limit(car):
     """The adhesion limit of the front axle on the grade, tan θ = (μ l2/L − f0)/(1 + μ h/L) = 0.496 at μ = 1
     (Wong §3.4), is a holding limit; the pass criterion (90 % of 15 km/h within 10 s) needs a reserve to
     accelerate, and the driver's launch clutch slips at the limit. With the traction control the search
-    finds at least 75 % of the holding limit (0.39 measured) and 0.08 more than without it, whose spinning
-    launch passes 0.288 as before (docs/theory/performance.md)."""
+    finds at least 65 % of the holding limit (0.34 measured) and 0.04 more than without it, whose spinning
+    launch passes 0.288 (docs/theory/performance.md). The soft fore-aft bushings of the K&C data cost the
+    control some of it: the wheel-centre compliance lengthens the tire's longitudinal relaxation (σ + C_κ c_x,
+    Pacejka §7.2) and so slows the tire's answer to the controller at creeping speed; with the K&C data off
+    the same control passes 0.39, at least 75 % of the limit."""
     limit = perf.adhesion_gradient(car, 1.0)
     on = run("gradeability", car.with_changes({"brakes.tcs_enabled": True})).metrics["max_grade"]
     off = run("gradeability", car.with_changes({"brakes.tcs_enabled": False})).metrics["max_grade"]
+    stiff = run("gradeability", car.with_changes({**kc_off(), "brakes.tcs_enabled": True})).metrics["max_grade"]
     assert off == pytest.approx(0.288, abs=0.005)
-    assert 0.75 * limit <= on <= limit
-    assert on >= off + 0.08
+    assert 0.65 * limit <= on <= limit
+    assert on >= off + 0.04
+    assert 0.75 * limit <= stiff <= limit

@@ -1,7 +1,7 @@
-"""The library cars' K&C data (estimated, switched off as shipped): what they mean when switched on.
+"""The library cars' K&C data (estimated, switched on as shipped): what they mean.
 
 Each car's file carries camber, toe and caster curves and compliances typical of its suspension types,
-with ``kinematics_and_compliance = false``. Switched on, the virtual rig gives the file's figures back
+used by the model (``kinematics_and_compliance`` is true by default). The virtual rig gives the file's figures back
 (within 1 %, as tests/analysis/test_kc_rig.py explains), and the signs the files' comments give them are
 the ones Gillespie's understeer terms read (ch. 6): toe-out in bump at the front and toe-in at the rear are
 roll understeer, ΔU = (ε_f − ε_r) φ' > 0; the compliances, front steering out of the turn, are compliance
@@ -13,6 +13,7 @@ import pytest
 import vdlab
 from vdlab.analysis import understeer as us
 from vdlab.analysis.kc_rig import kc_rig
+from vdlab.params.schema import kc_off
 
 CARS = vdlab.list_vehicles()
 CHECKED = ("camber_gain", "bump_steer", "caster_gain", "lateral_force_compliance_steer",
@@ -22,18 +23,12 @@ TYPICAL = {"camber_gain": 1.0, "bump_steer": 0.2, "caster_gain": 0.5, "lateral_f
            "longitudinal_compliance": 5e-6}  # the schema's typical magnitudes (for the zero ones)
 
 
-def switched_on(name):
-    return vdlab.load_vehicle(name).with_changes({f"suspension.{axle}.kinematics_and_compliance": True
-                                                  for axle in ("front", "rear")})
-
-
 @pytest.mark.parametrize("name", CARS)
-def test_a_library_car_ships_kc_data_switched_off_and_the_rig_reads_them_when_on(name):
-    shipped = vdlab.load_vehicle(name)
-    sp = shipped.data.suspension
-    assert not sp.front.kinematics_and_compliance and not sp.rear.kinematics_and_compliance
+def test_a_library_car_ships_kc_data_switched_on_and_the_rig_reads_them(name):
+    car = vdlab.load_vehicle(name)
+    sp = car.data.suspension
+    assert sp.front.kinematics_and_compliance and sp.rear.kinematics_and_compliance
     assert sp.front.lateral_force_compliance_steer < 0.0  # data are there: the fronts steer out of the turn
-    car = switched_on(name)
     rig = kc_rig(car)
     for field in CHECKED:
         for w, wheel in enumerate(("fl", "fr", "rl", "rr")):
@@ -43,6 +38,6 @@ def test_a_library_car_ships_kc_data_switched_off_and_the_rig_reads_them_when_on
     b = us.understeer_breakdown(car, us.TERMS, speed=60 / 3.6)
     assert b.contributions["roll_steer"] > 0.0  # roll understeer, as the files say
     assert b.contributions["force_compliance"] > 0.0  # compliance understeer on balance
-    off = us.understeer_breakdown(shipped, us.TERMS, speed=60 / 3.6)
+    off = us.understeer_breakdown(car.with_changes(kc_off()), us.TERMS, speed=60 / 3.6)
     # switched off: no K&C term (1e-12: the breakdown's differences of two solutions, round-off of U ~ 3e-3)
     assert all(abs(off.contributions[t]) < 1e-12 for t in us.KC_TERMS)

@@ -42,7 +42,7 @@ def steady_turn(model, delta_h, throttle=0.14, gear=GEAR):
 
 @pytest.fixture(scope="module")
 def left(model):
-    return steady_turn(model, np.radians(10.0))  # a_y ≈ 1 m/s²
+    return steady_turn(model, np.radians(11.0))  # a_y ≈ 1 m/s²
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +52,7 @@ def left_small(model):
 
 @pytest.fixture(scope="module")
 def right(model):
-    return steady_turn(model, -np.radians(10.0))
+    return steady_turn(model, -np.radians(11.0))
 
 
 def last(ch, name):

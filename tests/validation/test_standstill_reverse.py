@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 import vdlab
+from vdlab.params.schema import kc_off
 from vdlab.docs_gen import record_validation
 from vdlab.driver.speed import speed_profile
 from vdlab.maneuvers import ClosedLoop, OpenLoop
@@ -69,7 +70,13 @@ def test_braked_to_rest_the_car_stays_put(abs_enabled):
                           f"{WHEELS[i].upper()} wheel travel after the stop (bound 2 u_el)", 0.0,
                           float(np.abs(moved).max()), float(2.0 * elastic[i]),
                           "the tire deflection stays within its elastic limit ±u_el", unit="m")
-    assert np.abs(df.vx.values[-500:]).max() < 2e-3  # at rest in the last 0.5 s
+    # at rest: what moves the CG after the stop is the body's pitch rocking on its suspension (about 1.2 Hz,
+    # halving each period), whose speed falls from its first swing (some 0.15 m/s) below 2 % of it in the last
+    # 0.5 s (1.1 % measured; it was 2 mm/s as an absolute bound until the K&C data's caster and compliance
+    # changed the rocking by 0.3 mm/s); and the car creeps nowhere in its last second
+    rocking = np.abs(df.vx.values[stop:stop + 1000]).max()
+    assert np.abs(df.vx.values[-500:]).max() < 0.02 * rocking
+    assert abs(df.x.values[-1] - df.x.values[-1000]) < 1e-3
 
 
 def test_a_symmetric_car_runs_straight():
@@ -94,7 +101,8 @@ def test_static_toe_steers_each_wheel():
     """Toe-in turns each wheel towards the centreline (left wheel negative steer); a left-front toe-in alone
     turns the car right (negative yaw rate)."""
     toe = math.radians(0.2)
-    car = vdlab.load_vehicle("compact_hatchback").with_changes({"suspension.fl.static_toe": toe})
+    # the K&C data off: the toe-in's side force would steer the wheel by its compliance steer besides
+    car = vdlab.load_vehicle("compact_hatchback").with_changes({**kc_off(), "suspension.fl.static_toe": toe})
     df = _run(car, 2.0, speed=80 / 3.6, gear=4, rate=100).df
     assert df.steer_angle_fl.iloc[-1] == pytest.approx(-toe)
     assert df.steer_angle_fr.iloc[-1] == 0.0

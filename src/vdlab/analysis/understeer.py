@@ -115,11 +115,13 @@ class _Kinematics:
     def __init__(self, vehicle, compliance):
         from vdlab.analysis.roll import roll_stiffness
 
+        from vdlab.model.kinematics import curve_coefficients
         from vdlab.params.schema import kc_in_use
 
         sp = [kc_in_use(vehicle.data.suspension.corner(w)) for w in WHEELS]  # the K&C switch as in the model
-        self.camber = [(c.camber_gain, c.camber_gain_quadratic) for c in sp]
-        self.toe = [(c.bump_steer, c.bump_steer_quadratic) for c in sp]
+        # a curve given as a table: its slope and curvature about the design position (as the K&C rig)
+        self.camber = [curve_coefficients(c, "camber") for c in sp]
+        self.toe = [curve_coefficients(c, "toe") for c in sp]
         self.steer_force = [c.lateral_force_compliance_steer for c in sp]
         self.camber_force = [c.lateral_force_compliance_camber for c in sp]
         self.steer_moment = [c.aligning_moment_compliance_steer for c in sp]

@@ -230,6 +230,10 @@ def _suspension(b: _Builder, s: Specs, cv, geo: dict):
               "typical alignment", "±0.5 deg")
         b.put(f"{p}.bump_stop_clearance", 0.07 if axle == "front" else 0.08, "typical wheel travel", "±20 mm")
         b.put(f"{p}.rebound_stop_clearance", 0.09 if axle == "front" else 0.10, "typical wheel travel", "±20 mm")
+        kind, kc = m.typical_kc(s.body_type, axle)
+        for key, value in kc.items():
+            b.put(f"{p}.{key}", value, f"K&C data typical of a {kind} (methods.TYPICAL_KC: Milliken & Milliken "
+                  "ch. 17, Gillespie ch. 6)", "±50 %")
 
 
 def _powertrain(b: _Builder, s: Specs, cv, geo: dict):

@@ -21,7 +21,7 @@ __all__ = ["ClassValues", "CLASS_VALUES", "front_weight_share", "cg_height", "in
            "wheel_inertia", "unsprung_mass", "tire_vertical_stiffness", "loaded_radius", "pacejka_similarity",
            "spring_rate_for_frequency", "damper_curve", "required_roll_stiffness", "bar_polar_moment",
            "frontal_area", "drag_coefficient_from_top_speed", "top_speed_at_power", "torque_curve",
-           "gear_ratios", "front_brake_torque", "fixed_front_share"]
+           "gear_ratios", "front_brake_torque", "fixed_front_share", "SUSPENSION_TYPES", "TYPICAL_KC", "typical_kc"]
 
 
 @dataclass(frozen=True)
@@ -48,6 +48,53 @@ CLASS_VALUES = {
     "coupe": ClassValues(1.55, 1.75, 3.8, 0.30, "independent"),
     "roadster": ClassValues(1.60, 1.80, 3.6, 0.36, "independent"),
 }
+
+# Suspension types of each body type (front, rear), the usual layout of the class's volume models
+# (Heißing & Ersoy, Chassis Handbook, 2011, ch. 4): struts in front but for sports cars, a twist beam under
+# small front-drive cars, multi-link rear axles above them, a rigid axle on leaf springs under a van.
+SUSPENSION_TYPES = {
+    "city_car": ("MacPherson strut", "twist beam"), "hatchback": ("MacPherson strut", "twist beam"),
+    "sedan": ("MacPherson strut", "multi-link"), "estate": ("MacPherson strut", "multi-link"),
+    "suv": ("MacPherson strut", "multi-link"), "van": ("MacPherson strut", "leaf-spring axle"),
+    "coupe": ("double wishbone", "multi-link"), "roadster": ("double wishbone", "multi-link"),
+}
+
+# K&C data typical of each suspension type, the values the library cars' files give with their reasons
+# (Milliken & Milliken, Race Car Vehicle Dynamics, ch. 17 for the camber and toe curves; Gillespie ch. 6 for
+# roll steer and compliance steer; rubber-bushed wheel-centre compliances of 0.2-0.5 mm/kN laterally and
+# 1-3 mm/kN fore-aft): camber_gain and bump_steer [rad/m], static_caster [rad], caster_gain [rad/m], the
+# force compliances [rad/N], the aligning-moment compliance [rad/(N m)], the wheel-centre compliances [m/N].
+TYPICAL_KC = {
+    "MacPherson strut": {
+        "static_caster": 0.0873, "camber_gain": -0.35, "bump_steer": -0.05, "caster_gain": 0.15,
+        "lateral_force_compliance_steer": -2e-6, "lateral_force_compliance_camber": -1.5e-6,
+        "aligning_moment_compliance_steer": 6e-5, "longitudinal_force_compliance_steer": -0.5e-6,
+        "lateral_compliance": 3e-7, "longitudinal_compliance": 1e-6},
+    "double wishbone": {
+        "static_caster": 0.1222, "camber_gain": -0.8, "bump_steer": -0.03, "caster_gain": 0.1,
+        "lateral_force_compliance_steer": -1.5e-6, "lateral_force_compliance_camber": -0.8e-6,
+        "aligning_moment_compliance_steer": 5e-5, "longitudinal_force_compliance_steer": -0.3e-6,
+        "lateral_compliance": 2e-7, "longitudinal_compliance": 1e-6},
+    "twist beam": {
+        "camber_gain": -0.1, "lateral_force_compliance_steer": -0.3e-6, "lateral_force_compliance_camber": -1e-6,
+        "aligning_moment_compliance_steer": 2e-5, "longitudinal_force_compliance_steer": -0.3e-6,
+        "lateral_compliance": 2e-7, "longitudinal_compliance": 1.5e-6},
+    "multi-link": {
+        "camber_gain": -0.6, "bump_steer": 0.05, "lateral_force_compliance_steer": 0.5e-6,
+        "lateral_force_compliance_camber": -0.8e-6, "aligning_moment_compliance_steer": 2e-5,
+        "longitudinal_force_compliance_steer": -0.5e-6, "lateral_compliance": 2e-7, "longitudinal_compliance": 1.5e-6},
+    "leaf-spring axle": {
+        "lateral_force_compliance_steer": -0.5e-6, "aligning_moment_compliance_steer": 1e-5,
+        "lateral_compliance": 5e-7, "longitudinal_compliance": 3e-6},
+}
+
+
+def typical_kc(body_type: str, axle: str) -> tuple[str, dict]:
+    """The suspension type of ``axle`` ('front' or 'rear') usual for ``body_type`` and its typical K&C data
+    (:data:`SUSPENSION_TYPES`, :data:`TYPICAL_KC`)."""
+    kind = SUSPENSION_TYPES[body_type][0 if axle == "front" else 1]
+    return kind, TYPICAL_KC[kind]
+
 
 # Front share of the mass in running order by drive layout (front-engined cars): transverse engine and
 # front drive 0.60-0.63, front engine and rear drive 0.50-0.54, all-wheel drive from a front-drive base

@@ -92,6 +92,7 @@ from vdlab.jit import jit
 from vdlab.model.suspension import table_segment
 
 __all__ = ["curve_change", "compliance_steer", "compliance_inclination", "kinematic_curve", "hermite_slopes",
+           "curve_coefficients", "LINEARISATION_TRAVEL",
            "camber_force_slope", "compliance_lateral_force", "KC_CAMBER", "KC_TOE", "KC_CASTER", "KC_TRACK",
            "KC_MOVEMENT", "KC_N"]
 
@@ -174,6 +175,29 @@ def hermite_slopes(travel, values, smooth: bool) -> np.ndarray:
             e = 3 * m0
         d[k] = e
     return d
+
+
+LINEARISATION_TRAVEL = 0.01  # m: half-stroke of a table's linearisation (a wheel's travel in a 0.3-0.4 g turn)
+
+
+def curve_coefficients(sp, curve: str) -> tuple[float, float]:
+    """(linear, quadratic) terms of the kinematic ``curve`` ('camber', 'toe', 'caster', 'track_change',
+    'wheel_movement') of the suspension corner ``sp`` as the model uses it: its polynomial, or where a table
+    is given the table's central differences over ±:data:`LINEARISATION_TRAVEL` about the design position
+    (f(h) − f(−h))/2h and (f(h) − 2 f(0) + f(−h))/2h², evaluated by the model's own table kernel (the
+    K&C rig measures a table the same way). For the linear theories (understeer, the simple models)."""
+    from vdlab.params.schema import KINEMATIC_CURVES
+
+    _name, table, linear, quadratic, _limit, _unit = next(c for c in KINEMATIC_CURVES if c[0] == curve)
+    values = getattr(sp, table)
+    if values is None:
+        return float(getattr(sp, linear)), float(getattr(sp, quadratic))
+    smooth = sp.kinematic_table_interpolation == "smooth"
+    travel = np.asarray(sp.kinematic_table_travel, dtype=float)
+    packed = np.concatenate([travel, np.asarray(values, dtype=float), hermite_slopes(travel, values, smooth)])
+    h, n = LINEARISATION_TRAVEL, len(travel)
+    up, mid, down = (kinematic_curve(0.0, 0.0, packed, 0, n, 1.0 if smooth else 0.0, z)[0] for z in (h, 0.0, -h))
+    return (up - down) / (2 * h), (up - 2 * mid + down) / (2 * h * h)
 
 
 @jit

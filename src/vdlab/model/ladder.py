@@ -30,8 +30,14 @@ Nonlinear single-track
     the unsprung masses rolling about the roll axis), with ``a_y ≈ v_x r``
     (exact in steady state), the axle forces ``m a_y l2/L``, ``m a_y l1/L``
     and ``a_x`` from the longitudinal force map, so there is no algebraic
-    loop. Each wheel keeps the body's camber, ``γ = γ0 + φ`` (ISO-W, as the
-    full model's wheels), and the tires' aligning moments enter the yaw
+    loop. Each wheel keeps the body's camber, ``γ = γ0 + φ`` (ISO-W), turned
+    by the K&C data as in the full model (:mod:`vdlab.model.kinematics`; a
+    table by its slope and curvature about the design position): the camber
+    and toe curves at the wheel's travel ``∓ t φ_s/2`` in the suspension roll
+    ``φ_s = φ − ΔF_z t/K_t`` (the body roll less the tires' own), and the
+    lateral-force and aligning-moment compliance steer and camber under the
+    tire's pure-slip forces, a fixed point found by repeated tire passes
+    (:data:`COMPLIANCE_PASSES`). The tires' aligning moments enter the yaw
     balance. Pure lateral slip (κ = 0); the longitudinal
     force of each tire reduces its side force by the friction ellipse
     ``F_y = F_y0 √(1 − (F_x / μ_x F_z)²)`` (Milliken & Milliken, *Race Car
@@ -60,6 +66,7 @@ import numpy as np
 
 from vdlab.jit import jit
 from vdlab.model.derivatives import record_inputs
+from vdlab.model.kinematics import compliance_inclination, compliance_steer, curve_change
 from vdlab.model.powertrain import ENGINE_CURVE_SIZE, engine_torque, gear_ratio_and_efficiency, pack_full_load_curve
 from vdlab.model.tires.common import (
     LANE_ALPHA, LANE_FZ, LANE_OMEGA, LANE_SIZE, LANES, OUT_FY, OUT_MUX, OUT_MZ, TIRE_NOUT, lane_output,
@@ -137,6 +144,12 @@ _LAYOUT = (
     ("roll_center_share_rear", 1, "1", "K_t/(K_s + K_t), rear"),
     ("inclination_front", 1, "rad", "static inclination of the front left wheel, ISO-W (right: opposite)"),
     ("inclination_rear", 1, "rad", "static inclination of the rear left wheel, ISO-W"),
+    ("kc_front", 7, "-", "front K&C (kinematics.py, the left wheel; the right mirrored): camber curve linear "
+     "[rad/m], quadratic [rad/m^2], toe curve linear, quadratic, lateral-force compliance steer [rad/N], "
+     "lateral-force compliance camber [rad/N], aligning-moment compliance steer [rad/(N m)]"),
+    ("kc_rear", 7, "-", "rear K&C, as kc_front"),
+    ("tire_roll_stiffness_front", 1, "N*m/rad", "the front tires' roll stiffness K_t (suspension roll φ − ΔFz t/K_t)"),
+    ("tire_roll_stiffness_rear", 1, "N*m/rad", "the rear tires' roll stiffness K_t"),
     ("radius_front", 1, "m", "front effective rolling radius R_e at the static load"),
     ("radius_rear", 1, "m", "rear effective rolling radius R_e"),
     ("pressure_front", 1, "Pa", "front tire pressure (0 = the tire's own)"),
@@ -210,7 +223,9 @@ def pack_ladder(vehicle, hold_speed: bool = False) -> LadderModel:
     from vdlab.analysis.lateral import bicycle_model
     from vdlab.analysis.roll import roll_moment, roll_stiffness
     from vdlab.model.powertrain import front_torque_share
+    from vdlab.model.kinematics import curve_coefficients
     from vdlab.params.derived import G, drag_line
+    from vdlab.params.schema import kc_in_use
     from vdlab.tires import from_params
 
     d, der, gen = vehicle.data, vehicle.derived, vehicle.data.general
@@ -259,6 +274,13 @@ def pack_ladder(vehicle, hold_speed: bool = False) -> LadderModel:
     for name, value in values.items():
         put(name, value)
     P[LP_TIRE_MIRROR:LP_TIRE_MIRROR + 4] = mirror  # noqa: F821 (generated)
+    for wheel, offset in (("fl", LP_KC_FRONT), ("rl", LP_KC_REAR)):  # noqa: F821 (generated)
+        sp = kc_in_use(d.suspension.corner(wheel))  # the K&C switch as in the full model
+        P[offset:offset + 7] = (*curve_coefficients(sp, "camber"), *curve_coefficients(sp, "toe"),
+                                sp.lateral_force_compliance_steer, sp.lateral_force_compliance_camber,
+                                sp.aligning_moment_compliance_steer)
+    put("tire_roll_stiffness_front", k.tire_front)
+    put("tire_roll_stiffness_rear", k.tire_rear)
     P[LP_ENGINE_FULL:LP_ENGINE_FULL + ENGINE_CURVE_SIZE] = pack_full_load_curve(d.engine)  # noqa: F821 (generated)
     P[LP_ENGINE_DRAG:LP_ENGINE_DRAG + 2] = drag_line(d.engine)  # noqa: F821
     axle = [0, 0, 1, 1]  # FL, FR, RL, RR: each wheel carries its axle's tire (the kernel takes four at once)
@@ -376,20 +398,47 @@ def ladder_rhs(code, t, x, u_in, P, tire_model, tire_p, gears, effs, work, xdot)
         alpha_f = math.atan(vwy / max(abs(vwx), V_LOW))  # ISO slip angle tan α = v_sy / |v_x|
         alpha_r = math.atan((vy - b * r) / den)
         fyf, fyr, fxf, fxr, mz = 0.0, 0.0, 0.0, 0.0, 0.0
-        for w in range(4):  # the four tires' inputs into the lane block, then one kernel call for the four
-            axle = 0 if w < 2 else 1
-            side = 1.0 if w % 2 == 0 else -1.0  # left, right
-            base = 0.5 * (fz_axle_f if axle == 0 else fz_axle_r)
-            fz = max(base - side * (dff if axle == 0 else dfr), 0.0)  # left wheels unload for ay > 0
-            radius = P[LP_RADIUS_FRONT] if axle == 0 else P[LP_RADIUS_REAR]  # noqa: F821
-            vwheel = vwx if axle == 0 else vx
-            pres = P[LP_PRESSURE_FRONT] if axle == 0 else P[LP_PRESSURE_REAR]  # noqa: F821
-            # the wheel keeps the body's camber: γ = γ0 + φ (ISO-W; the right wheel's γ0 is the left's negative)
-            incl = side * (P[LP_INCLINATION_FRONT] if axle == 0 else P[LP_INCLINATION_REAR]) + phi  # noqa: F821
-            mirror = P[LP_TIRE_MIRROR + w]  # noqa: F821
-            set_lane_inputs(lanes, w, fz, 0.0, (alpha_f if axle == 0 else alpha_r) * mirror, incl * mirror, vwheel,
-                            vwheel / radius, pres, u_in[IN_ROAD_FRICTION])
-        tire_forces(tire_model, tire_p, lanes, tire)
+        # compliance steer and camber answer the tire's own forces: a fixed point, found by repeated passes
+        # (each shrinks the error by c_δF C_α + c_δM N_α, about 0.15 for rubber-bushed axles)
+        compliant = False
+        for q in range(3):
+            if P[LP_KC_FRONT + 4 + q] != 0.0 or P[LP_KC_REAR + 4 + q] != 0.0:  # noqa: F821
+                compliant = True
+        passes = 1 + COMPLIANCE_PASSES if compliant else 1
+        previous = work[CH_FY:CH_FY + 4]  # the last pass's side forces (the final ones are written below)
+        moments = work[CH_FX:CH_FX + 4]  # and aligning moments, in the Fx slots until the final values
+        for k in range(passes):
+            for w in range(4):  # the four tires' inputs into the lane block, then one kernel call for the four
+                axle = 0 if w < 2 else 1
+                side = 1.0 if w % 2 == 0 else -1.0  # left, right
+                base = 0.5 * (fz_axle_f if axle == 0 else fz_axle_r)
+                fz = max(base - side * (dff if axle == 0 else dfr), 0.0)  # left wheels unload for ay > 0
+                radius = P[LP_RADIUS_FRONT] if axle == 0 else P[LP_RADIUS_REAR]  # noqa: F821
+                vwheel = vwx if axle == 0 else vx
+                pres = P[LP_PRESSURE_FRONT] if axle == 0 else P[LP_PRESSURE_REAR]  # noqa: F821
+                # the wheel keeps the body's camber: γ = γ0 + φ (ISO-W; the right wheel's γ0 is the left's
+                # negative), turned by its camber curve at its travel in the suspension roll, the body roll
+                # less the tires' own (kinematics.py: travel −s t φ_s/2; inclination −s Δcamber, steer −s Δtoe)
+                kc = LP_KC_FRONT if axle == 0 else LP_KC_REAR  # noqa: F821
+                track = P[LP_TRACK_FRONT] if axle == 0 else P[LP_TRACK_REAR]  # noqa: F821
+                tire_roll = P[LP_TIRE_ROLL_STIFFNESS_FRONT] if axle == 0 else P[LP_TIRE_ROLL_STIFFNESS_REAR]  # noqa
+                phi_s = phi - (dff if axle == 0 else dfr) * track / tire_roll if tire_roll > 0.0 else phi
+                travel = -side * 0.5 * track * phi_s
+                incl = side * (P[LP_INCLINATION_FRONT] if axle == 0 else P[LP_INCLINATION_REAR]) + phi  # noqa
+                incl += -side * curve_change(P[kc], P[kc + 1], travel)
+                steer = -side * curve_change(P[kc + 2], P[kc + 3], travel)  # to the left, as δ
+                if k > 0:
+                    steer += compliance_steer(P[kc + 4], P[kc + 6], previous[w], moments[w])
+                    incl += compliance_inclination(P[kc + 5], previous[w])
+                mirror = P[LP_TIRE_MIRROR + w]  # noqa: F821
+                alpha = (alpha_f if axle == 0 else alpha_r) - steer  # a steer to the left lowers the ISO slip
+                set_lane_inputs(lanes, w, fz, 0.0, alpha * mirror, incl * mirror, vwheel, vwheel / radius, pres,
+                                u_in[IN_ROAD_FRICTION])
+            tire_forces(tire_model, tire_p, lanes, tire)
+            if k + 1 < passes:
+                for w in range(4):
+                    previous[w] = lane_output(lanes, w, OUT_FY) * P[LP_TIRE_MIRROR + w]  # noqa: F821
+                    moments[w] = lane_output(lanes, w, OUT_MZ) * P[LP_TIRE_MIRROR + w]  # noqa: F821
         for w in range(4):
             axle = 0 if w < 2 else 1
             fz = lanes[LANE_FZ * LANES + w]
@@ -451,6 +500,7 @@ def ladder_rhs(code, t, x, u_in, P, tire_model, tire_p, gears, effs, work, xdot)
     work[CH_STEER_ANGLE + 1] = delta
 
 
+COMPLIANCE_PASSES = 4  # fixed-point passes of the compliance angles: 0.15⁴ = 5e-4 of them left
 W_LADDER_LANES = N_CHANNELS + 10 + TIRE_NOUT  # the four tires' lane block (tires.common.LANE_SIZE)
 N_LADDER_WORK = W_LADDER_LANES + LANE_SIZE
 

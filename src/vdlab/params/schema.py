@@ -136,12 +136,18 @@ def without_kc(sp):
 
 def kc_cleared() -> dict:
     """Changes (for ``Vehicle.with_changes``) that set both axles' K&C coefficients to zero and switch their
-    K&C on: a car whose wheels keep the body's camber and their static toe, ready for K&C data of one's own
-    (the library cars ship theirs switched off)."""
+    K&C on: a car whose wheels keep the body's camber and their static toe, ready for K&C data of one's own."""
     names = [name for c in KINEMATIC_CURVES for name in c[2:4]] + list(KC_COMPLIANCES)
     changes = {f"suspension.{axle}.{name}": 0.0 for axle in ("front", "rear") for name in names}
     changes.update({f"suspension.{axle}.kinematics_and_compliance": True for axle in ("front", "rear")})
     return changes
+
+
+def kc_off() -> dict:
+    """Changes (for ``Vehicle.with_changes``) that switch both axles' K&C data off, keeping them in the file:
+    the wheels keep the body's camber and their static toe and move vertically (100 % roll camber), the car
+    as the model ran it before it had K&C curves (an on/off comparison of the suspension's kinematics)."""
+    return {f"suspension.{axle}.kinematics_and_compliance": False for axle in ("front", "rear")}
 
 
 def kc_in_use(sp):
