@@ -33,10 +33,10 @@ textbook bounds), then refined: each axle at its dynamic load
 F<sub>zf,r</sub> = P (l<sub>2,1</sub> ± z h)/L, and no axle braking more than its brakes
 give at full pedal.
 
-**The answer.** ABS shortens the stop by a quarter on both roads (25 %);
+**The answer.** ABS shortens the stop by a quarter on both roads (24 %);
 without it the front wheels lock and the rear ones do not (see below why),
 and with the steering wheel turned 90° the car with locked front wheels
-keeps its heading within 1°, while the car with ABS has turned by 13° at
+keeps its heading within 1°, while the car with ABS has turned by 17° at
 the end of the 2.5 s run.
 
 **Simulation.** Four `stopping_distance` runs (pedal 1 reached in 0.15 s,
@@ -49,7 +49,10 @@ friction value at the static load; under braking the load moves forward and
 the tire's friction falls with load (load sensitivity), so the heavier front
 wheels give less than μ<sub>p</sub> and the lighter rear more; the refined bound
 holds that, and what is left is ABS cycling around the peak rather than
-sitting on it. *Without ABS* the car does not slide on four wheels: the
+sitting on it, a little farther below it with the suspension's fore-aft
+bushings (their compliance lengthens the tire's longitudinal relaxation,
+σ + C<sub>κ</sub> c<sub>x</sub>, so the tire answers the ABS later: the catalogue's
+`stopping_distance` stops 0.5 m longer with them, 41.7 m against 41.2 m). *Without ABS* the car does not slide on four wheels: the
 front axle locks first (the installed distribution, see the braking-corridor
 example), and once it slides the deceleration falls, the rear axle gets its
 load back and the proportioning valve's rear brake force at full pedal is
@@ -58,7 +61,7 @@ their peak. The refined locked bound is therefore *front sliding, rear at
 its full-pedal brake force*. The run is a little shorter than that bound
 because each wheel brakes at its peak before it locks, the pitch lags the
 pedal, and the road loads (drag, rolling resistance) add a little.
-Asserted: each ABS stop between the textbook bounds, within 10 % of the
+Asserted: each ABS stop between the textbook bounds, within 12 % of the
 peak one and within 5 % of the refined one; each stop without ABS within
 7 % of the refined locked bound, longer than with ABS.
 """
@@ -206,11 +209,11 @@ fig.savefig(os.path.join(OUT, "abs_effect.svg"))
 for r in rows:
     assert r["peak"] < r["slide"]
     if r["abs"]:
-        # ABS: no wheel locks; the stop between the bounds and within 10 % of the peak bound (ABS cycling,
+        # ABS: no wheel locks; the stop between the bounds and within 12 % of the peak bound (ABS cycling,
         # load transfer against the tire's load sensitivity)
         assert r["wheel_lock"] == 0.0, r
         assert r["peak"] <= r["stopping_distance"] < r["slide"], r
-        assert r["stopping_distance"] / r["peak"] - 1 < 0.10, r
+        assert r["stopping_distance"] / r["peak"] - 1 < 0.12, r
         # against the refined bound within 5 %: what is left is the ABS cycling below the peak
         assert abs(r["stopping_distance"] / r["refined"] - 1) < 0.05, r
     else:
@@ -230,5 +233,5 @@ assert mu_slide < mu_peak and round(kappa_peak, 2) == 0.11
 # the answer as the text gives it
 for scale in FRICTIONS:
     on, off = (next(r for r in rows if r["scale"] == scale and r["abs"] == a) for a in (True, False))
-    assert round(100 * (1 - on["stopping_distance"] / off["stopping_distance"])) == 25, (on, off)
-assert abs(heading[False]) < 1.0 and round(heading[True]) == 13, heading
+    assert round(100 * (1 - on["stopping_distance"] / off["stopping_distance"])) == 24, (on, off)
+assert abs(heading[False]) < 1.0 and round(heading[True]) == 17, heading

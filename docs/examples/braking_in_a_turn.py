@@ -45,7 +45,7 @@ The longitudinal transfer m a<sub>x</sub> h / L is a quasi-static value: after
 the brake step the body pitches, and the simulated front load first lags the
 deceleration and then overshoots it while the pitch motion settles.
 
-**Simulation.** Open loop: the steering wheel is ramped to 33° and held, the
+**Simulation.** Open loop: the steering wheel is ramped to 38° and held, the
 throttle holds about 76 km/h until 3 s, then is released as the brake is
 applied. The utilisation of each tire is computed from its simulated forces
 and load, with μ<sub>x</sub>, μ<sub>y</sub> of the car's tire at that load
@@ -67,7 +67,7 @@ OUT = os.environ.get("VDLAB_EXAMPLE_OUT", ".")
 WHEELS = ("fl", "fr", "rl", "rr")
 NAMES = {"fl": "front left (inner)", "fr": "front right (outer)", "rl": "rear left (inner)",
          "rr": "rear right (outer)"}
-V0, SWA, PEDAL, T_BRAKE, LIMIT = 76 / 3.6, np.radians(33.0), 0.5, 3.0, 0.97
+V0, SWA, PEDAL, T_BRAKE, LIMIT = 76 / 3.6, np.radians(38.0), 0.5, 3.0, 0.97
 
 car = vdlab.load_vehicle("compact_hatchback").with_changes({"brakes.abs_enabled": False})
 g = car.data.general

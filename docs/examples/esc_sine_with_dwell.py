@@ -22,7 +22,7 @@ term); a brake force F at half a track t/2 gives M = F t/2. FMVSS 126 asks that 
 has moved sideways ≥ 1.83 m 1.07 s after the start of the steering (BOS), so that stability is not bought by
 refusing to turn.
 
-**The answer.** Without ESC the sedan spins: 1 s after the steering ends its yaw rate is still 78 % of its
+**The answer.** Without ESC the sedan spins: 1 s after the steering ends its yaw rate is still 77 % of its
 peak (the criterion is 35 %), it fails. With ESC the yaw rate is back to zero by then (ratio 0.00), the
 lateral displacement is 2.9 m, it passes. The ESC brakes the outer front wheel of each half-cycle (FR in
 the first, left, half-cycle, FL in the dwell) where the car yaws more than the reference, and the inner rear
@@ -130,7 +130,7 @@ assert verdicts[True]["ratio_1_00"] <= 0.35 and verdicts[True]["ratio_1_75"] <= 
 assert verdicts[False]["ratio_1_00"] > 0.35
 assert verdicts[True]["lateral_displacement"] >= 1.83
 # the answer as the text gives it
-assert round(verdicts[False]["ratio_1_00"], 2) == 0.78 and round(verdicts[True]["ratio_1_00"], 2) == 0.0
+assert round(verdicts[False]["ratio_1_00"], 2) == 0.77 and round(verdicts[True]["ratio_1_00"], 2) == 0.0
 assert round(verdicts[True]["lateral_displacement"], 1) == 2.9
 assert first_front < first_dwell  # FR (outer in the left half-cycle) before FL (outer in the dwell)
 assert min(pressures["fl"], pressures["fr"], pressures["rr"]) > 0.5 and pressures["rl"] < 0.2

@@ -35,24 +35,24 @@ max-power speed) and its launch clutch.
 front wheels (the grade has moved load to the rear: at the theory's limit
 the front axle carries 74 % of its static load) and they do not recover, as
 the car's traction control is switched off here (with it on, as the library car
-has it, the search passes 0.39 and 0–100 km/h takes 8.74 s: the exercise page on
+has it, the search passes 0.34 and 0–100 km/h takes 8.73 s: the exercise page on
 [traction control](../exercises/traction.md)). A spinning tire delivers its
 sliding friction: μ<sub>x</sub> = 0.74 at κ = 1 gives a grade of 0.38 in the
-formula above, and μ<sub>x</sub> = 0.59 at the slip it runs at on 0.30 (about 7)
+formula above, and μ<sub>x</sub> = 0.60 at the slip it runs at on 0.30 (about 7)
 gives 0.31, between the two trials. The theory's 0.50 is the grade of a
 perfect traction control, the model's the one of a car that spins its wheels.
 
 **The terms of the gap: 0–100 km/h**, speed band by speed band (the run's
 time minus the theory's time between the same speeds): the launch
-(+0.33 s: the clutch slips, then the front wheels spin up to a slip ratio of
-2.8: sliding friction instead of the peak) and each shift (+0.24 s and
+(+0.31 s: the clutch slips, then the front wheels spin up to a slip ratio of
+2.6: sliding friction instead of the peak) and each shift (+0.24 s and
 +0.27 s: 0.3 s with the clutch open and no drive); in the gears the model
 stays within 0.15 s of the theory (drive slip, the driveline inertias
 against δ<sub>k</sub>). The shift points differ too: the driver shifts at 43 and
 74 km/h (the up-shift line), the theory to second gear at 18 km/h already,
 because with the force at the adhesion cap in both gears second gear's
 smaller mass factor (1.13 against 1.31) accelerates more; that costs the
-model nothing measurable (−0.01 s from 20 to 43 km/h). Two terms are *not*
+model nothing measurable (−0.00 s from 20 to 43 km/h). Two terms are *not*
 in the gap, because theory and model share them: the mass factor (without
 it, with m instead of δ<sub>k</sub> m, the theory would take 7.42 s instead of
 8.27 s) and the torque curve (one PCHIP curve through the table in both: it
@@ -209,10 +209,10 @@ assert round(adh, 2) == 0.50 and first.limited_by == "adhesion" and first.engine
 assert adh > adh_slide > adh_run > 0.25
 assert trials[0.25]["passed"] and trials[0.25]["slip_max"] < 0.1 and trials[0.25]["speed"] >= 0.9 * V_HOLD
 assert not trials[0.30]["passed"] and trials[0.30]["slip_late"] > 1.0  # the wheels spin and do not recover
-# 0-100 km/h: the theory's 8.3 s; the run and the theory as the theory page measured them (9.15 s, 8.27 s),
+# 0-100 km/h: the theory's 8.3 s; the run and the theory as the theory page measured them (9.13 s, 8.27 s),
 # within 0.05 s
 assert round(theory.time_to_target, 1) == 8.3
-assert abs(t_sim - 9.15) < 0.05 and abs(theory.time_to_target - 8.27) < 0.05, (t_sim, theory.time_to_target)
+assert abs(t_sim - 9.13) < 0.05 and abs(theory.time_to_target - 8.27) < 0.05, (t_sim, theory.time_to_target)
 # the bands add up to the whole gap (the run's clock starts where the speed leaves zero)
 assert abs(gap_sum - (t_sim - theory.time_to_target)) < 0.1, (gap_sum, t_sim, theory.time_to_target)
 # the terms: the launch and each shift cost 0.15-0.4 s; in the gears the model is within 0.15 s of the theory
@@ -228,12 +228,12 @@ assert derived.torque_curve_overshoot == 0.0 and round(derived.torque_curve_devi
 assert abs(table.time_to_target - theory.time_to_target) < 0.05
 # the numbers the text quotes
 assert round(2 * fz_front / (fz_static[0] + fz_static[1]), 2) == 0.74 and round(mu_slide, 2) == 0.74
-assert round(adh_slide, 2) == 0.38 and round(mu_run, 2) == 0.59 and round(adh_run, 2) == 0.31
+assert round(adh_slide, 2) == 0.38 and round(mu_run, 2) == 0.60 and round(adh_run, 2) == 0.31
 assert 0.25 < adh_run < 0.35  # near the two trials
-assert [f"{ts - tt:+.2f}" for _, _, ts, tt, _ in rows[:1]] == ["+0.33"] and round(launch_slip, 1) == 2.8
+assert [f"{ts - tt:+.2f}" for _, _, ts, tt, _ in rows[:1]] == ["+0.31"] and round(launch_slip, 1) == 2.6
 assert [f"{x:+.2f}" for x in shift_gap] == ["+0.24", "+0.27"]
 assert [round(v[i - 1] * KMH) for i in ups] == [43, 74] and round(theory.shift_speeds[0] * KMH) == 18
-assert round(deltas[2], 2) == 1.13 and round(deltas[1], 2) == 1.31 and f"{gear_gap[0]:+.2f}" == "-0.01"
+assert round(deltas[2], 2) == 1.13 and round(deltas[1], 2) == 1.31 and f"{gear_gap[0]:+.2f}" == "-0.00"
 assert round(t_m_only, 2) == 7.42 and round(theory.time_to_target, 2) == 8.27
 assert abs(derived.torque_curve_deviation_speed * 30 / np.pi - 1290) < 5
 assert round(table.time_to_target - theory.time_to_target, 2) == 0.03

@@ -2,7 +2,7 @@ r"""Understeer, contribution by contribution
 
 **Question.** The plain bicycle model gives the compact hatchback an
 understeer gradient of less than 0.9 deg/g; the ISO 4138 constant-radius
-test on the full model measures about 1.2 deg/g on a 100 m circle. Where does the difference
+test on the full model measures about 2.1 deg/g on a 100 m circle. Where does the difference
 come from, term by term?
 
 **Theory.** The linear bicycle model (Gillespie, *Fundamentals of Vehicle
@@ -23,7 +23,10 @@ their *static camber*, the *aligning moment* of the front and rear tires in
 the yaw balance (pneumatic trail), *roll camber* (the wheel leans with the
 body: camber thrust out of the turn), the *load transfer* through the tire's
 load sensitivity, the tires' vertical *compliance* in series with the
-springs in roll, the outer wheels' larger *rolling resistance* with open
+springs in roll, the suspension's kinematics and compliance (its *camber
+curve* and *roll steer* against wheel travel, and the *force compliance*:
+the wheels steered and leaned by their bushings under the tire forces), the
+outer wheels' larger *rolling resistance* with open
 differentials, and the front tires' *tractive force* turned by the steer
 angle. At a lateral acceleration a<sub>y</sub> > 0 the breakdown takes the
 tangent of the steady turn with the tires' own forces (degressive in slip
@@ -36,18 +39,26 @@ trimmed for constant speed), the gradient by a linear fit of
 δ<sub>H</sub>/i<sub>s</sub> − L/R against a<sub>y</sub>. The theory is evaluated at the
 middle of the fit, a<sub>y</sub> = 1 m/s², and the speed there, √(a<sub>y</sub> R) = 10 m/s.
 
+**The answer.** The compliance steer is the largest term after the tires
+themselves (+0.85 deg/g at a<sub>y</sub> = 1 m/s²): the strut's bushings and
+the steering let the front wheels steer out of the turn under their side
+force (0.11 deg/kN). Roll steer adds 0.16, the aligning moments 0.13, roll
+camber 0.09; the strut's camber curve, which leans the wheels back against
+the body's roll, takes 0.14 back.
+
 **Why they are not identical.** The measured gradient is the secant of
 three steady states, the theory the tangent at their middle (the gradient
-grows by about 0.1 deg/g per m/s² here, mostly through the load transfer and
-the compliance terms, which the degressive tire makes grow with a<sub>y</sub>:
-the secant and the tangent of a smooth curve differ in second order). The model has effects no term holds:
+grows by about 0.04 deg/g per m/s² here: the load transfer and the tires'
+compliance, which the degressive tire makes grow with a<sub>y</sub>, add
+0.09, and the camber curve takes 0.06 back; the secant and the tangent of a
+smooth curve differ in second order). The model has effects no term holds:
 the Ackermann toe of the steering linkage with load-sensitive tires,
 roll-centre migration with the body's heave, and the speed of each steady
 state differs (rolling resistance with speed). The validation of the
 manual (`tests/validation/test_cornering.py`) bounds the difference by 5 %;
 here it is asserted within 5 % as well. (The theory page's table is at
-60 km/h, where the rolling-resistance term is a little larger: 1.14 deg/g in
-total against 1.13 here at 36 km/h.)
+60 km/h, where the rolling-resistance term is a little larger: 2.06 deg/g in
+total, as here at 36 km/h to the second decimal.)
 """
 
 import math
@@ -107,7 +118,7 @@ a1.bar(names + ["total"], vals + [at_mid.gradient * DEG_G], bottom=list(base) + 
 a1.axhline(u_sim * DEG_G, color="k", ls="--", lw=1, label=f"constant_radius: {u_sim * DEG_G:.2f} deg/g")
 a1.set(ylabel="understeer gradient [deg/g]", title=f"Breakdown at a_y = {AY_MID:g} m/s², {speed * 3.6:.0f} km/h")
 a1.tick_params(axis="x", rotation=60, labelsize=8)
-a1.set_ylim(0.0, 1.45)
+a1.set_ylim(0.0, 2.4)
 a1.legend(fontsize=8)
 aa = np.linspace(0.0, 1.6, 20)
 a2.plot(ay, np.degrees(excess), "ko", label="constant_radius steady states")
@@ -127,13 +138,18 @@ fig.savefig(os.path.join(OUT, "understeer_breakdown.svg"))
 for b in (linear, at_mid):
     assert abs(sum(b.contributions.values()) - b.gradient) < 1e-12
     assert abs(b.contributions["cornering"] - plain) < 0.02 * plain
-assert plain * DEG_G < 0.9 and round(u_sim * DEG_G, 1) == 1.2  # the question's numbers
-assert 0.05 < (at_mid.gradient - linear.gradient) * DEG_G / AY_MID < 0.15  # "about 0.1 deg/g per m/s²"
-assert (at_mid.contributions["load_transfer"] + at_mid.contributions["compliance"]
-        - linear.contributions["load_transfer"] - linear.contributions["compliance"]) > \
-    0.5 * (at_mid.gradient - linear.gradient)  # "mostly through the load transfer and the compliance"
-assert round(linear.gradient * DEG_G, 2) == 1.13 and round(
-    understeer.understeer_breakdown(car, understeer.TERMS, speed=60 / 3.6).gradient * DEG_G, 2) == 1.14
+assert plain * DEG_G < 0.9 and round(u_sim * DEG_G, 1) == 2.1  # the question's numbers
+# the answer: the compliance steer first (0.85), then roll steer, aligning, roll camber; the camber curve back
+c = {t: v * DEG_G for t, v in at_mid.contributions.items()}
+assert round(c["force_compliance"], 2) == 0.85 and round(c["roll_steer"], 2) == 0.16
+assert round(c["aligning"], 2) == 0.13 and round(c["roll_camber"], 2) == 0.09 and round(c["camber_gain"], 2) == -0.14
+assert max(c, key=lambda t: c[t] if t != "cornering" else 0.0) == "force_compliance"
+growth = (at_mid.gradient - linear.gradient) * DEG_G / AY_MID
+assert 0.02 < growth < 0.06  # "about 0.04 deg/g per m/s²"
+grown = {t: c[t] - linear.contributions[t] * DEG_G for t in c}
+assert round(grown["load_transfer"] + grown["compliance"], 2) == 0.09 and round(grown["camber_gain"], 2) == -0.06
+assert round(linear.gradient * DEG_G, 2) == 2.06 and round(
+    understeer.understeer_breakdown(car, understeer.TERMS, speed=60 / 3.6).gradient * DEG_G, 2) == 2.06
 assert len(trials) == 3 and np.all(np.abs(ay - [0.5, 1.0, 1.5]) < 0.1), ay
 # the test against the theory at the fit's middle: 5 % (the validation's bound; the text's reasons)
 assert abs(u_sim / at_mid.gradient - 1) < 0.05, (u_sim * DEG_G, at_mid.gradient * DEG_G)

@@ -534,7 +534,7 @@ def _hand_braking_3():
 
 
 def _hand_lateral_2():
-    v, steering_ratio, understeer = 80 / 3.6, 14.5, 0.0027974  # U measured by the constant-radius test
+    v, steering_ratio, understeer = 80 / 3.6, 14.5, 0.0043523  # U measured by the constant-radius test
     return v / (steering_ratio * (WB + understeer * v * v))
 
 
@@ -643,23 +643,23 @@ HAND["electric-1"] = _hand_electric_1
 # exercises that need the simulation: the stated answer is the model's; the hand calculation is the theory the
 # text compares it with, within the tolerance the text explains
 SIMULATED = {
-    "tires-2": (lambda: L2 / WB, 0.03),  # aligning moments and the steered wheels: +2.3 %
+    "tires-2": (lambda: L2 / WB, 0.03),  # aligning moments and the steered wheels: +2.1 %
     "aero-2": (_hand_aero_2, 0.002),  # each wheel's own radius and its slip: 0.02 %
     "aero-4": (_hand_aero_4, 0.03),  # the car drifts with the gust and its speed sags: -1.2 %
     "performance-2": (_hand_performance_2, 0.015),  # drive slip and pitch: -0.7 %
     "braking-2": (_hand_braking_2, 0.005),  # the front radius under the load transfer: +0.1 %
-    "lateral-2": (_hand_lateral_2, 0.03),  # U grows with a_y; the mean U of the circle: +1.9 %
+    "lateral-2": (_hand_lateral_2, 0.03),  # U grows with a_y; the mean U of the circle: +1.4 %
     # the sprung mass's pitch coupling (dynamic index 0.86: +2.3 %) and the damper (|lambda| of the damped
-    # mode: +1.7 %), less the piecewise damper: +3.6 %
+    # mode: +1.7 %), the camber curve's thrust through the jacking (+0.5 %), less the piecewise damper: +4.1 %
     "vertical-2": (_hand_vertical_2, 0.045),
     "fitting-1": (_hand_fitting_1, 0.001),  # each wheel's own loaded radius and its slip: +0.02 %
-    "fitting-2": (_hand_fitting_2, 0.01),  # K grows with a_y across the fitted 0.5-2 m/s^2: +0.5 %
-    "controls-1": (_hand_controls_1, 0.04),  # rear tires' higher peak and drag, less the ABS cycling: -2 %
+    "fitting-2": (_hand_fitting_2, 0.01),  # K changes with a_y across the fitted 0.5-2 m/s^2: -0.7 %
+    "controls-1": (_hand_controls_1, 0.04),  # rear tires' higher peak and drag, less the ABS cycling: -1.6 %
     "controls-2": (_hand_controls_2, 0.10),  # load moves to the low-μ side as the car yaws and slides: -8 %
-    "traction-2": (_hand_traction_2, 0.08),  # the controlled slip's spread about the tire's peak: -6.5 %
+    "traction-2": (_hand_traction_2, 0.08),  # the controlled slip's spread about the tire's peak: -7.3 %
     "electric-2": (_hand_electric_2, 0.03),  # the deceleration's build-up and fade-out, the mean drag: -1.8 %
     # (t_p + n) m l_r / (L i_s): the side force along the steered wheels as the car coasts, the trails under the
-    # load transfer: +2.9 %
+    # load transfer: +0.6 %
     "lateral-5": (lambda: (0.032 + 0.020) * 1380 * (2.636 - 1.028) / (2.636 * 14.5), 0.04),
 }
 UNITS = ("tires", "aerodynamics", "performance", "braking", "lateral", "vertical")

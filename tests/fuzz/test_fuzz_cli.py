@@ -272,6 +272,8 @@ def test_console_entry_never_shows_a_traceback(workdir):
     ["show", "A" * 3000],
 ])
 def test_what_the_campaign_found_in_units_and_loaders(workdir, argv):
+    # the garbage file afresh: a fuzzed command before this test may have saved a vehicle over it
+    (workdir / "garbage.toml").write_bytes(b"\xff\xfe[[[ = \x00")
     res = runner.invoke(app, argv, catch_exceptions=True)
     assert res.exit_code == 2 and (res.exception is None or isinstance(res.exception, SystemExit)), res.output
 

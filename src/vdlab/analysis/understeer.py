@@ -195,6 +195,9 @@ def check_terms(terms, speed) -> tuple[str, ...]:
     return tuple(t for t in TERMS if t in terms)
 
 
+_SLOPES: dict = {}  # (tire model, its coefficients, Fz0, γ0, pressure, speed) -> slopes (see _Tires.slopes)
+
+
 class _Tires:
     """The four tires' slopes at zero slip and their static loads, at γ0 or at zero camber."""
 
@@ -223,13 +226,22 @@ class _Tires:
         key = (w, static_camber)
         if key not in self._cache:
             g0 = self.gamma0[w] if static_camber else 0.0
-            fz, h, hf = self.fz0[w], STEP_SLIP, STEP_LOAD
-            fy, mz = self._eval(w, np.array([fz, fz, fz, fz, fz + hf, fz - hf]),
-                                np.array([h, -h, 0.0, 0.0, 0.0, 0.0]),
-                                np.array([g0, g0, g0 + h, g0 - h, g0, g0]))
-            self._cache[key] = (np.array([fy[0] - fy[1], mz[0] - mz[1]]) / (2 * h),
-                                np.array([fy[2] - fy[3], mz[2] - mz[3]]) / (2 * h),
-                                np.array([fy[4] - fy[5], mz[4] - mz[5]]) / (2 * hf))
+            tm = self.models[w]
+            # the same tire at the same load, camber, pressure and speed has the same slopes: kept across
+            # vehicles, since a sweep of a suspension or ESC parameter builds this model once per case
+            shared = (tm.model_id, np.asarray(tm.p).tobytes(), tm.reference_speed, tm.pressure, tm.unloaded_radius,
+                      float(self.fz0[w]), float(g0), self.pressure[w], self.speed)
+            if shared not in _SLOPES:
+                if len(_SLOPES) >= 256:
+                    _SLOPES.clear()
+                fz, h, hf = self.fz0[w], STEP_SLIP, STEP_LOAD
+                fy, mz = self._eval(w, np.array([fz, fz, fz, fz, fz + hf, fz - hf]),
+                                    np.array([h, -h, 0.0, 0.0, 0.0, 0.0]),
+                                    np.array([g0, g0, g0 + h, g0 - h, g0, g0]))
+                _SLOPES[shared] = (np.array([fy[0] - fy[1], mz[0] - mz[1]]) / (2 * h),
+                                   np.array([fy[2] - fy[3], mz[2] - mz[3]]) / (2 * h),
+                                   np.array([fy[4] - fy[5], mz[4] - mz[5]]) / (2 * hf))
+            self._cache[key] = _SLOPES[shared]
         return self._cache[key]
 
     def forces(self, w, slip, gamma, fz) -> tuple[float, float]:
