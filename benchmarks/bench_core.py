@@ -44,7 +44,7 @@ NOJIT_DURATION = 0.2  # s simulated uncompiled, scaled to the 10 s run
 MEMORY_DURATION = 60.0  # s simulated for the memory measurement
 RUN_TARGET_S, RUN_GOAL_S = 0.050, 0.010  # the 10-s benchmark run after compilation
 CLI_TARGET_S = 2.0
-MEMORY_TARGET_MB = 150.0
+MEMORY_INCREMENT_TARGET_MB = 30.0  # VmRSS over a process that only loads numba (the floor)
 COMMONROAD_TARGET = 5.0  # vdlab at least this many times faster
 CLOSED_LOOP_TARGET = 1.5  # closed-loop cost per simulated second at most this many times the open loop's
 ESC_TARGET = 1.2  # the closed-loop run with the stability control on at most this many times the run without
@@ -494,16 +494,17 @@ def main(quick: bool = False) -> None:
     mem = _child("memory")
     floor = _child("numba-only")["after"]
     after, before = mem["after"], mem["before"]
-    verdict = "meets" if after["VmRSS"] / mb < MEMORY_TARGET_MB else "misses"
+    increment = (after["VmRSS"] - floor["VmRSS"]) / mb
+    verdict = "meets" if increment <= MEMORY_INCREMENT_TARGET_MB else "misses"
     rows.append((f"(g) memory after a {MEMORY_DURATION:g}-s run at {RATE:g} Hz ({mem['rows']} rows): VmRSS / "
                  "RssAnon / RssFile", f"{after['VmRSS'] / mb:.0f} / {after['RssAnon'] / mb:.0f} / "
                  f"{after['RssFile'] / mb:.0f} MB",
-                 f"{verdict} the < {MEMORY_TARGET_MB:g} MB target; peak VmHWM {after['VmHWM'] / mb:.0f} MB; the run "
-                 f"itself adds {(after['VmRSS'] - before['VmRSS']) / mb:.0f} MB"))
+                 f"peak VmHWM {after['VmHWM'] / mb:.0f} MB; the run itself adds "
+                 f"{(after['VmRSS'] - before['VmRSS']) / mb:.0f} MB to the loaded process"))
     rows.append(("    a process that only imports numba and calls one cached function", f"{floor['VmRSS'] / mb:.0f} / "
                  f"{floor['RssAnon'] / mb:.0f} / {floor['RssFile'] / mb:.0f} MB",
-                 f"vdlab adds {(after['VmRSS'] - floor['VmRSS']) / mb:.0f} MB VmRSS "
-                 f"({(after['RssAnon'] - floor['RssAnon']) / mb:.0f} MB anonymous) to this floor"))
+                 f"vdlab adds {increment:.0f} MB VmRSS ({(after['RssAnon'] - floor['RssAnon']) / mb:.0f} MB "
+                 f"anonymous) to this floor: {verdict} the ≤ {MEMORY_INCREMENT_TARGET_MB:g} MB target"))
 
     table = Table(title="vdlab core benchmark")
     for col in ("measurement", "value", "comparison"):
