@@ -65,6 +65,12 @@ class TireModel:
         p.setflags(write=False)
         object.__setattr__(self, "p", p)
 
+    @property
+    def key(self) -> tuple:
+        """What its forces depend on, hashable: two tires with equal keys give equal forces (for caches of
+        derived tire data kept across vehicles, such as the slopes of the linear theories)."""
+        return (self.model_id, self.p.tobytes(), self.unloaded_radius, self.reference_speed, self.pressure)
+
 
 @dataclass(frozen=True)
 class TireForces:

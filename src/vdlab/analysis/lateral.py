@@ -199,6 +199,9 @@ def curve_limits(vehicle, radius: float, friction: float, bank_angle: float = 0.
                        limited_by="skid" if vs <= vr else "rollover")
 
 
+_STIFFNESS: dict = {}  # (tire key, load) -> cornering stiffness [N/rad] (see cornering_stiffness)
+
+
 def cornering_stiffness(vehicle) -> CorneringStiffness:
     """Cf, Cr [N/rad] per axle: the two tires' dFy/dα at their static loads, from :mod:`vdlab.tires`;
     falls back to 2 × ``tire.<axle>.cornering_stiffness`` when the tire model cannot be evaluated."""
@@ -209,7 +212,13 @@ def cornering_stiffness(vehicle) -> CorneringStiffness:
         values = []
         for wheel, fz in zip(("fl", "fr", "rl", "rr"), loads):
             tire = tires.from_params(vehicle.data.tire.corner(wheel), vehicle.base_dir)
-            values.append(float(tires.cornering_stiffness(tire, [fz])[0]))
+            # kept across vehicles: a sweep of a suspension or ESC parameter asks for the same tire and load
+            key = (tire.key, float(fz))
+            if key not in _STIFFNESS:
+                if len(_STIFFNESS) >= 256:
+                    _STIFFNESS.clear()
+                _STIFFNESS[key] = float(tires.cornering_stiffness(tire, [fz])[0])
+            values.append(_STIFFNESS[key])
         return CorneringStiffness(values[0] + values[1], values[2] + values[3], "tire model")
     except (ImportError, AttributeError, InputError) as exc:
         given = [vehicle.data.tire.corner(w).cornering_stiffness for w in ("fl", "fr", "rl", "rr")]

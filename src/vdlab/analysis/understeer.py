@@ -229,8 +229,7 @@ class _Tires:
             tm = self.models[w]
             # the same tire at the same load, camber, pressure and speed has the same slopes: kept across
             # vehicles, since a sweep of a suspension or ESC parameter builds this model once per case
-            shared = (tm.model_id, np.asarray(tm.p).tobytes(), tm.reference_speed, tm.pressure, tm.unloaded_radius,
-                      float(self.fz0[w]), float(g0), self.pressure[w], self.speed)
+            shared = (tm.key, float(self.fz0[w]), float(g0), self.pressure[w], self.speed)
             if shared not in _SLOPES:
                 if len(_SLOPES) >= 256:
                     _SLOPES.clear()

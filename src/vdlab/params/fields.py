@@ -70,11 +70,20 @@ class Bounds:
 
     def problem(self, x: float, unit: str) -> str | None:
         """Why ``x`` is out of range, or None."""
+        failed = None  # the first declared bound that x breaks (plain comparisons: this runs for every value)
+        if self.gt is not None and not x > self.gt:
+            failed = (self.gt, "greater than")
+        elif self.ge is not None and not x >= self.ge:
+            failed = (self.ge, "at least")
+        elif self.lt is not None and not x < self.lt:
+            failed = (self.lt, "less than")
+        elif self.le is not None and not x <= self.le:
+            failed = (self.le, "at most")
+        if failed is None and (self.low is None or x >= self.low) and (self.high is None or x <= self.high):
+            return None
         u = f" {unit}" if unit and unit != "1" else ""
-        for bound, ok, word in ((self.gt, lambda b: x > b, "greater than"), (self.ge, lambda b: x >= b, "at least"),
-                                (self.lt, lambda b: x < b, "less than"), (self.le, lambda b: x <= b, "at most")):
-            if bound is not None and not ok(bound):
-                return f"got {x:g}{u}, expected a value {word} {bound:g}{u}"
+        if failed is not None:
+            return f"got {x:g}{u}, expected a value {failed[1]} {failed[0]:g}{u}"
         why = ""
         if self.derived:
             why = (f" ({HARD_RANGE_FACTOR:g} times beyond the typical {self.typical[0]:g} to "
