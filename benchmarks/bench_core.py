@@ -55,6 +55,7 @@ KC_TARGET = 1.3  # the 10-s run with every K&C curve and compliance on at most t
 KC_ON = {"camber_gain": -0.8, "camber_gain_quadratic": 4.0, "bump_steer": -0.1, "caster_gain": 0.3,
          "track_change": 0.1, "longitudinal_wheel_movement": 0.1, "lateral_force_compliance_steer": -2e-6,
          "lateral_force_compliance_camber": -2e-6, "aligning_moment_compliance_steer": 5e-5,
+         "aligning_moment_compliance_camber": 5e-5,
          "longitudinal_force_compliance_steer": -1e-6, "longitudinal_force_compliance_camber": 1e-6,
          "lateral_compliance": 5e-7, "longitudinal_compliance": 2e-6}
 
@@ -140,9 +141,11 @@ def kc_cost(repeats: int) -> tuple[str, str, str]:
     off, same vehicle and step, timed in turn: the ratio of the best wall times."""
     from vdlab.sim.simulate import simulate
 
-    cars = {on: _vehicle().with_changes({f"suspension.{axle}.{name}": value if on else 0.0
-                                         for axle in ("front", "rear") for name, value in KC_ON.items()})
-            for on in (False, True)}
+    from vdlab.params.schema import kc_off
+
+    # off: both axles' K&C switched off (the library car's own data unused); on: every curve and compliance
+    on = {f"suspension.{axle}.{name}": value for axle in ("front", "rear") for name, value in KC_ON.items()}
+    cars = {False: _vehicle().with_changes(kc_off()), True: _vehicle().with_changes(on)}
     walls = {False: math.inf, True: math.inf}
     for on in (False, True):
         simulate(cars[on], MANEUVER, dt=DT, output_rate=RATE)  # loads the kernels
@@ -152,8 +155,8 @@ def kc_cost(repeats: int) -> tuple[str, str, str]:
             walls[on] = min(walls[on], wall)
     ratio = walls[True] / walls[False]
     verdict = "meets" if ratio <= KC_TARGET else "misses"
-    return (f"(j) the {MANEUVER} run with K&C curves and compliances on against off (one tire pass; the compliance "
-            "camber's fixed point with the tire linearised in camber)", f"{walls[True] * 1e3:.0f} ms",
+    return (f"(j) the {MANEUVER} run with K&C curves and compliances on against off (a compliance camber "
+            "evaluates the tires a second time, at the new inclination)", f"{walls[True] * 1e3:.0f} ms",
             f"{ratio:.2f}x the run without ({verdict} the ≤ {KC_TARGET:g} target)")
 
 

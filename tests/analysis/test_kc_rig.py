@@ -20,14 +20,16 @@ from vdlab.params.schema import kc_cleared
 
 CAR = vdlab.load_vehicle("compact_hatchback").with_changes(kc_cleared())  # its K&C cleared: the data below alone
 KC = {"front": {"camber_gain": -0.8, "camber_gain_quadratic": 4.0, "bump_steer": -0.15,
-                "lateral_force_compliance_steer": -2e-6, "aligning_moment_compliance_steer": 5e-5},
+                "lateral_force_compliance_steer": -2e-6, "aligning_moment_compliance_steer": 5e-5,
+                "lateral_force_compliance_camber": -1e-6, "aligning_moment_compliance_camber": 3e-5},
       "rear": {"bump_steer": 0.05, "bump_steer_quadratic": -1.5, "lateral_force_compliance_steer": 1e-6,
                "lateral_force_compliance_camber": -2e-6}}
 NAMES = ("camber_gain", "camber_gain_quadratic", "bump_steer", "bump_steer_quadratic",
-         "lateral_force_compliance_steer", "lateral_force_compliance_camber", "aligning_moment_compliance_steer")
+         "lateral_force_compliance_steer", "lateral_force_compliance_camber", "aligning_moment_compliance_steer",
+         "aligning_moment_compliance_camber")
 TYPICAL = {"camber_gain": 1.0, "camber_gain_quadratic": 10.0, "bump_steer": 0.2, "bump_steer_quadratic": 5.0,
            "lateral_force_compliance_steer": 5e-6, "lateral_force_compliance_camber": 5e-6,
-           "aligning_moment_compliance_steer": 2e-4}  # the schema's typical magnitudes
+           "aligning_moment_compliance_steer": 2e-4, "aligning_moment_compliance_camber": 5e-5}  # the schema's
 
 
 @pytest.fixture(scope="module")
@@ -86,6 +88,7 @@ def test_a_tire_without_aligning_moment_gives_the_lateral_force_compliance_alone
     rig = kc_rig(car)
     assert rig.lateral_force_compliance_steer[:2] == pytest.approx((c_f, c_f), rel=0.01)
     assert all(x != x for x in rig.aligning_moment_compliance_steer)  # NaN: not separable
+    assert all(x != x for x in rig.aligning_moment_compliance_camber)
 
 
 # the rest of the K&C data (kinematics.py), in the schema's typical ranges; the rig measures each from its

@@ -78,16 +78,17 @@ def kc_case(car, changes):
     return kc, gradient(kc, pack_vehicle(kc))
 
 
-def check_term(car, base, kc, result, term, what):
+def check_term(car, base, kc, result, term, what, rel=0.05):
     u_base, runs_base, _a = base
     u_kc, runs, a_mid = result
     v = runs[1][-1, ci("vx")]
     theory = understeer_breakdown(kc, TERMS, speed=v, lateral_acceleration=a_mid).contributions[term]
     measured = u_kc - u_base
     print(f"{term}: ΔU sim {measured:.6e} theory {theory:.6e} rad/(m/s²) (error {measured / theory - 1:+.2%})")
-    record_validation("steady cornering, 60 km/h, a_y 0.5-1 m/s²", f"{what} ΔU", theory, measured, 0.05,
-                      "asked; the difference of two simulated gradients", unit="rad/(m/s^2)", relative=True)
-    assert measured == pytest.approx(theory, rel=0.05)
+    record_validation("steady cornering, 60 km/h, a_y 0.5-1 m/s²", f"{what} ΔU", theory, measured, rel,
+                      "asked; the difference of two simulated gradients" if rel == 0.05 else
+                      "one fixed-point step of the compliance angle in the model", unit="rad/(m/s^2)", relative=True)
+    assert measured == pytest.approx(theory, rel=rel)
     return runs
 
 
@@ -149,6 +150,26 @@ def test_compliance_steer_understeer(car, base):
     assert toe["fl"] > 0 > toe["fr"]
 
 
+def test_aligning_moment_compliance_camber_understeer(car, base):
+    # the front wheels leaned by their aligning moments (a strut's top mount): the breakdown's 'force_compliance'
+    # term against the simulated change. 5e-4 rad/(N m), ten times the schema's typical magnitude, so that the
+    # change of U (about 0.1 of it) stands well above the differencing of two simulated gradients
+    # The model takes one fixed-point step, the moment of the first tire pass, where the theory iterates: the
+    # camber moment ∂Mz/∂γ ≈ -136 N m/rad of this tire grows the moment by c ∂Mz/∂γ = 7 % at this value
+    # (0.7 % at the typical 5e-5), so the bound is 10 % here (9 % measured)
+    c = 5e-4
+    kc, result = kc_case(car, {"suspension.front.aligning_moment_compliance_camber": c})
+    runs = check_term(car, base, kc, result, "force_compliance", "aligning-moment compliance camber", rel=0.10)
+    ch, ref = runs[1], base[1][1]
+    # the kernel's change of each front wheel's inclination is −c Mz (ISO-W) of its first-pass moment, besides
+    # the body's roll, which the smaller a_y of the run with the compliance lowers (the wheels keep the body's
+    # camber: inclination + φ); the first pass's moment differs from the recorded one by the camber moment
+    for w in ("fl", "fr"):
+        change = ch[-1, ci(f"camber_{w}")] - ref[-1, ci(f"camber_{w}")] - (ch[-1, ci("roll")] - ref[-1, ci("roll")])
+        mz = ch[-1, ci(f"mz_{w}")]
+        assert change == pytest.approx(-c * mz, rel=0.10), w
+
+
 @pytest.mark.parametrize("mode", [1.0, 2.0])
 def test_second_tire_pass_without_compliance_changes_nothing(car, model, base, mode):
     # the force-compliance pass sets the wheels again with the compliance angles (mode 1: axes only, mode 2:
@@ -168,6 +189,7 @@ def test_left_and_right_turns_mirror_with_kc(car):
                            "suspension.front.bump_steer": -0.15, "suspension.rear.bump_steer_quadratic": -1.5,
                            "suspension.front.lateral_force_compliance_steer": -2e-6,
                            "suspension.front.aligning_moment_compliance_steer": 5e-5,
+                           "suspension.front.aligning_moment_compliance_camber": 5e-5,
                            "suspension.rear.lateral_force_compliance_camber": -2e-6})
     model = pack_vehicle(kc)
     left, right = steady_turn(model, np.radians(10.0)), steady_turn(model, -np.radians(10.0))

@@ -22,7 +22,7 @@ lateral force
     pneumatic trails separate c_δF and c_δM) and their camber change against the lateral force. A tire
     whose aligning moment is proportional to its side force (the Dugoff tire's constant trail) cannot
     tell the two apart (nor one without an aligning moment): the rig then gives the effective
-    c_δF + c_δM Mz/Fy and NaN for c_δM. The wheel centre's lateral movement per force gives the lateral
+    c_δF + c_δM Mz/Fy and NaN for c_δM. The camber changes are separated the same way (c_γF, c_γM). The wheel centre's lateral movement per force gives the lateral
     compliance [m/N]; the jacking force per force the roll centre height h_rc = (t/2) (−s ΔF_jack/ΔFy), of
     the transversal bar or the track-change curve alike (kinematics.py: both are the slope dy/dz).
 longitudinal force (braking and traction)
@@ -75,7 +75,7 @@ class KcRig:
     camber_gain [rad/m], camber_gain_quadratic [rad/m²], bump_steer [rad/m], bump_steer_quadratic [rad/m²]
     (bounce); roll_camber [-] (ISO-W inclination per body roll), roll_steer [-] (ε = −dδ/dφ) (roll);
     lateral_force_compliance_steer [rad/N], lateral_force_compliance_camber [rad/N],
-    aligning_moment_compliance_steer [rad/(N m)] (lateral force). caster_gain [rad/m], caster_gain_quadratic
+    aligning_moment_compliance_steer, aligning_moment_compliance_camber [rad/(N m)] (lateral force). caster_gain [rad/m], caster_gain_quadratic
     [rad/m²], track_change [1], track_change_quadratic [1/m], longitudinal_wheel_movement [1],
     longitudinal_wheel_movement_quadratic [1/m] (bounce); lateral_compliance [m/N], roll_centre_height [m]
     (lateral force); longitudinal_force_compliance_steer [rad/N] (toe-in per forward force),
@@ -92,6 +92,7 @@ class KcRig:
     lateral_force_compliance_steer: tuple
     lateral_force_compliance_camber: tuple
     aligning_moment_compliance_steer: tuple
+    aligning_moment_compliance_camber: tuple
     caster_gain: tuple
     caster_gain_quadratic: tuple
     track_change: tuple
@@ -113,7 +114,8 @@ class KcRig:
 UNITS = {"camber_gain": "rad/m", "camber_gain_quadratic": "rad/m^2", "bump_steer": "rad/m",
          "bump_steer_quadratic": "rad/m^2", "roll_camber": "1", "roll_steer": "1",
          "lateral_force_compliance_steer": "rad/N", "lateral_force_compliance_camber": "rad/N",
-         "aligning_moment_compliance_steer": "rad/(N*m)", "caster_gain": "rad/m", "caster_gain_quadratic": "rad/m^2",
+         "aligning_moment_compliance_steer": "rad/(N*m)", "aligning_moment_compliance_camber": "rad/(N*m)",
+         "caster_gain": "rad/m", "caster_gain_quadratic": "rad/m^2",
          "track_change": "1", "track_change_quadratic": "1/m", "longitudinal_wheel_movement": "1",
          "longitudinal_wheel_movement_quadratic": "1/m", "lateral_compliance": "m/N", "roll_centre_height": "m",
          "longitudinal_force_compliance_steer": "rad/N", "longitudinal_force_compliance_camber": "rad/N",
@@ -213,7 +215,7 @@ def kc_rig(vehicle, travel: float = 0.02, roll: float = 0.02, slips=(0.01, 0.06)
                 x[X_TIRE_V + i] = sgn * np.tan(alpha) * model.P[P_RELAXATION_Y + i]
             pair.append(_channels(model, x, u))
         loads.append(pair)
-    c_f, c_m, c_g, c_y, h_rc = [], [], [], [], []
+    c_f, c_m, c_g, c_gm, c_y, h_rc = [], [], [], [], [], []
     for i in wheels:
         d = [(p[0][steer[i]] - p[1][steer[i]], p[0][fy[i]] - p[1][fy[i]], p[0][mz[i]] - p[1][mz[i]],
               p[0][incl[i]] - p[1][incl[i]]) for p in loads]
@@ -224,11 +226,15 @@ def kc_rig(vehicle, travel: float = 0.02, roll: float = 0.02, slips=(0.01, 0.06)
             # compliance is seen
             c_f.append(float(d[1][0] / d[1][1]))
             c_m.append(float("nan"))
+            c_g.append(float(-d[0][3] / d[0][1]))  # Δγ = −c_γF ΔFy (ISO-W), the effective value
+            c_gm.append(float("nan"))
         else:
             sol = np.linalg.solve(M, np.array([d[0][0], d[1][0]]))
             c_f.append(float(sol[0]))
             c_m.append(float(sol[1]))
-        c_g.append(float(-d[0][3] / d[0][1]))  # Δγ = −c_γF ΔFy (ISO-W)
+            sol = np.linalg.solve(M, -np.array([d[0][3], d[1][3]]))  # Δγ = −c_γF ΔFy − c_γM ΔMz (ISO-W)
+            c_g.append(float(sol[0]))
+            c_gm.append(float(sol[1]))
         p = loads[0]
         dfy = p[0][fy[i]] - p[1][fy[i]]
         c_y.append(float(side[i] * (p[0][half_track[i]] - p[1][half_track[i]]) / dfy))  # outwards s c_y Fy
@@ -253,14 +259,16 @@ def kc_rig(vehicle, travel: float = 0.02, roll: float = 0.02, slips=(0.01, 0.06)
         dtoe = pair[0][toe[i]] - pair[1][toe[i]]
         c_tx.append(float((dtoe + side[i] * steer_lateral) / dfx))  # toe-in per forward force
         dcamber = -side[i] * (pair[0][incl[i]] - pair[1][incl[i]])  # camber top outwards
-        c_gx.append(float((dcamber - side[i] * c_g[i] * dfy) / dfx))
+        camber_lateral = c_g[i] * dfy + (0.0 if c_gm[i] != c_gm[i] else c_gm[i] * dmz)
+        c_gx.append(float((dcamber - side[i] * camber_lateral) / dfx))
         c_x.append(float((pair[0][movement[i]] - pair[1][movement[i]]) / dfx))
         # the side-view swing arm: F_jack = −Fx dx/dz (kinematics.py), its angle atan(dx/dz)
         angle.append(float(np.arctan(-(pair[0][jack[i]] - pair[1][jack[i]]) / dfx)))
     return KcRig(camber_gain=linear(camber), camber_gain_quadratic=quadratic(camber), bump_steer=linear(toes),
                  bump_steer_quadratic=quadratic(toes), roll_camber=roll_camber, roll_steer=roll_steer,
                  lateral_force_compliance_steer=tuple(c_f), lateral_force_compliance_camber=tuple(c_g),
-                 aligning_moment_compliance_steer=tuple(c_m), caster_gain=linear(casters),
+                 aligning_moment_compliance_steer=tuple(c_m), aligning_moment_compliance_camber=tuple(c_gm),
+                 caster_gain=linear(casters),
                  caster_gain_quadratic=quadratic(casters), track_change=linear(tracks),
                  track_change_quadratic=quadratic(tracks), longitudinal_wheel_movement=linear(movements),
                  longitudinal_wheel_movement_quadratic=quadratic(movements), lateral_compliance=tuple(c_y),

@@ -59,7 +59,7 @@ Y_f + Y_r = m and l1 Y_f − l2 Y_r + Σ Mz + M_rr = 0. The terms
     ε positive steering out of the turn).
 ``force_compliance``
     compliance steer and camber: each wheel steers by c_δF Fy + c_δM Mz and
-    leans by −c_γF Fy (ISO-W) under its own forces per a_y (Gillespie ch. 6,
+    leans by −c_γF Fy − c_γM Mz (ISO-W) under its own forces per a_y (Gillespie ch. 6,
     lateral-force and aligning-torque compliance steer), found with the
     balances by the same fixed-point iteration.
 ``rolling_resistance`` (needs ``speed``)
@@ -125,6 +125,7 @@ class _Kinematics:
         self.steer_force = [c.lateral_force_compliance_steer for c in sp]
         self.camber_force = [c.lateral_force_compliance_camber for c in sp]
         self.steer_moment = [c.aligning_moment_compliance_steer for c in sp]
+        self.camber_moment = [c.aligning_moment_compliance_camber for c in sp]
         k = roll_stiffness(vehicle, compliance)
         self.tire_roll = (k.tire_front, k.tire_rear) if compliance else None
 
@@ -306,7 +307,7 @@ def _solve(vehicle, tires_, on, speed, lateral_acceleration):
             incl, steer = incl * travel, steer * travel
             if forced:
                 steer += kc.steer_force[w] * fyw[w] + kc.steer_moment[w] * mzw[w]
-                incl -= kc.camber_force[w] * fyw[w]
+                incl -= kc.camber_force[w] * fyw[w] + kc.camber_moment[w] * mzw[w]
             gy = d_g[0] * (phi + incl) - d_a[0] * steer  # roll camber: γ = γ0 + φ (+ curve, compliance)
             gn = d_g[1] * (phi + incl) - (d_a[1] * steer if "aligning" in on else 0.0)  # steer: slip A + δ
             if "load_transfer" in on:
@@ -371,7 +372,7 @@ def _nonlinear_slips(vehicle, tires_, on, speed, a, phi, lam, fx, f_roll, linear
             fy_w, mz_w = tires_.forces(w, slip, incl, fz[w])
             for _ in range(COMPLIANCE_ITERATIONS if forced else 0):  # the wheel under its own forces
                 d_steer = kc.steer_force[w] * fy_w + kc.steer_moment[w] * mz_w
-                d_incl = -kc.camber_force[w] * fy_w
+                d_incl = -kc.camber_force[w] * fy_w - kc.camber_moment[w] * mz_w
                 fy_new, mz_new = tires_.forces(w, slip + d_steer, incl + d_incl, fz[w])
                 done = abs(fy_new - fy_w) < 1e-10 * m
                 fy_w, mz_w = fy_new, mz_new

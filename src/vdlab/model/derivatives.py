@@ -63,7 +63,8 @@ from vdlab.model.kinematics import compliance_inclination, compliance_steer
 from vdlab.model.kinematics import KC_CAMBER, KC_CASTER, KC_MOVEMENT, KC_TOE, KC_TRACK, camber_force_slope, \
     compliance_lateral_force, kinematic_curve
 from vdlab.model.pack import P_CAMBER_STIFFNESS, P_CASTER_GAIN, P_CASTER_GAIN_QUADRATIC, \
-    P_COMPLIANCE_CAMBER_LONGITUDINAL, P_COMPLIANCE_TOE_LONGITUDINAL, P_KINEMATIC_TABLE_OFFSET, \
+    P_COMPLIANCE_CAMBER_ALIGNING, P_COMPLIANCE_CAMBER_LONGITUDINAL, P_COMPLIANCE_TOE_LONGITUDINAL, \
+    P_KINEMATIC_TABLE_OFFSET, \
     P_KINEMATIC_TABLE_POINTS, P_KINEMATIC_TABLE_SMOOTH, P_LATERAL_COMPLIANCE, P_LONGITUDINAL_COMPLIANCE, \
     P_STATIC_CASTER, P_STATIC_LOAD, P_TRACK_CHANGE, P_TRACK_CHANGE_QUADRATIC, P_WHEEL_MOVEMENT, \
     P_WHEEL_MOVEMENT_QUADRATIC, P_WHEEL_PATH
@@ -360,11 +361,13 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
     for the four (a vector evaluation when all four are Magic Formula tires),
     then the forces of each tire on the body. With force compliance
     (kinematics.py) the inputs are found a second time with each wheel's
-    compliance angles from the first forces; the kernel does not run again: a
-    compliance steer turns the wheel axes (force directions, slip velocities)
-    but not the force at the same transient slip, to second order in the
-    steer, and a compliance camber moves the lateral force to its fixed point
-    with the tire linearised in the inclination (kinematics.py).
+    compliance angles from the first forces. A compliance steer alone needs no
+    second kernel call: it turns the wheel axes (force directions, slip
+    velocities) but not the force at the same transient slip, to second order
+    in the steer. A compliance camber does: the kernel runs again at the new
+    inclination (one fixed-point step, c_γF ∂Fy/∂γ ≈ 1 % of the compliance
+    angle left). The first pass's closed-form estimate of that force, the tire
+    linearised in the inclination (kinematics.py), sets the compliance steer.
     """
     R = work[W_R:W_R + 9]
     lanes = work[W_LANES:W_LANES + LANE_SIZE]
@@ -373,7 +376,9 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
     p, q, r = x[X_P], x[X_Q], x[X_R]
     mode = P[P_FORCE_COMPLIANCE]  # 0 none, 1 compliance steer, 2 compliance camber as well
     for it in range(2 if mode > 0.0 else 1):
-        forces = it == 0
+        # the second pass evaluates the tires again for a compliance camber only: their force at the new
+        # inclination (the camber thrust is not linear enough in γ, load and slip for a closed form)
+        forces = it == 0 or mode > 1.5
         stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces)
         if forces:  # one call site: the kernel is compiled once
             tire_forces(tire_model, tire_p, lanes, out)
@@ -415,6 +420,11 @@ def stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces):
             fx = lane_output(lanes, i, OUT_FX)
             c_gamma = P[P_COMPLIANCE_CAMBER_LATERAL + i]
             d_incl_fx = -side * P[P_COMPLIANCE_CAMBER_LONGITUDINAL + i] * fx
+            # the aligning moment's camber, a known change from this pass's moment (the moment's own change
+            # with the inclination, the camber moment, is left out: second order)
+            c_gamma_mz = P[P_COMPLIANCE_CAMBER_ALIGNING + i]
+            if c_gamma_mz != 0.0:
+                d_incl_fx += compliance_inclination(c_gamma_mz, mz)
             if c_gamma != 0.0 or d_incl_fx != 0.0:
                 # the compliance camber's fixed point, the tire linearised in the inclination (kinematics.py):
                 # the lateral force it ends at, into the lane's output (no second kernel evaluation)

@@ -144,9 +144,9 @@ _LAYOUT = (
     ("roll_center_share_rear", 1, "1", "K_t/(K_s + K_t), rear"),
     ("inclination_front", 1, "rad", "static inclination of the front left wheel, ISO-W (right: opposite)"),
     ("inclination_rear", 1, "rad", "static inclination of the rear left wheel, ISO-W"),
-    ("kc_front", 7, "-", "front K&C (kinematics.py, the left wheel; the right mirrored): camber curve linear "
+    ("kc_front", 8, "-", "front K&C (kinematics.py, the left wheel; the right mirrored): camber curve linear "
      "[rad/m], quadratic [rad/m^2], toe curve linear, quadratic, lateral-force compliance steer [rad/N], "
-     "lateral-force compliance camber [rad/N], aligning-moment compliance steer [rad/(N m)]"),
+     "lateral-force compliance camber [rad/N], aligning-moment compliance steer and camber [rad/(N m)]"),
     ("kc_rear", 7, "-", "rear K&C, as kc_front"),
     ("tire_roll_stiffness_front", 1, "N*m/rad", "the front tires' roll stiffness K_t (suspension roll φ − ΔFz t/K_t)"),
     ("tire_roll_stiffness_rear", 1, "N*m/rad", "the rear tires' roll stiffness K_t"),
@@ -276,9 +276,9 @@ def pack_ladder(vehicle, hold_speed: bool = False) -> LadderModel:
     P[LP_TIRE_MIRROR:LP_TIRE_MIRROR + 4] = mirror  # noqa: F821 (generated)
     for wheel, offset in (("fl", LP_KC_FRONT), ("rl", LP_KC_REAR)):  # noqa: F821 (generated)
         sp = kc_in_use(d.suspension.corner(wheel))  # the K&C switch as in the full model
-        P[offset:offset + 7] = (*curve_coefficients(sp, "camber"), *curve_coefficients(sp, "toe"),
+        P[offset:offset + 8] = (*curve_coefficients(sp, "camber"), *curve_coefficients(sp, "toe"),
                                 sp.lateral_force_compliance_steer, sp.lateral_force_compliance_camber,
-                                sp.aligning_moment_compliance_steer)
+                                sp.aligning_moment_compliance_steer, sp.aligning_moment_compliance_camber)
     put("tire_roll_stiffness_front", k.tire_front)
     put("tire_roll_stiffness_rear", k.tire_rear)
     P[LP_ENGINE_FULL:LP_ENGINE_FULL + ENGINE_CURVE_SIZE] = pack_full_load_curve(d.engine)  # noqa: F821 (generated)
@@ -401,7 +401,7 @@ def ladder_rhs(code, t, x, u_in, P, tire_model, tire_p, gears, effs, work, xdot)
         # compliance steer and camber answer the tire's own forces: a fixed point, found by repeated passes
         # (each shrinks the error by c_δF C_α + c_δM N_α, about 0.15 for rubber-bushed axles)
         compliant = False
-        for q in range(3):
+        for q in range(4):
             if P[LP_KC_FRONT + 4 + q] != 0.0 or P[LP_KC_REAR + 4 + q] != 0.0:  # noqa: F821
                 compliant = True
         passes = 1 + COMPLIANCE_PASSES if compliant else 1
@@ -430,6 +430,7 @@ def ladder_rhs(code, t, x, u_in, P, tire_model, tire_p, gears, effs, work, xdot)
                 if k > 0:
                     steer += compliance_steer(P[kc + 4], P[kc + 6], previous[w], moments[w])
                     incl += compliance_inclination(P[kc + 5], previous[w])
+                    incl += compliance_inclination(P[kc + 7], moments[w])
                 mirror = P[LP_TIRE_MIRROR + w]  # noqa: F821
                 alpha = (alpha_f if axle == 0 else alpha_r) - steer  # a steer to the left lowers the ISO slip
                 set_lane_inputs(lanes, w, fz, 0.0, alpha * mirror, incl * mirror, vwheel, vwheel / radius, pres,

@@ -184,6 +184,8 @@ _LAYOUT = (
     ("kinematic_table_smooth", 4, "-", "1 = the wheel's tables are monotone cubics, 0 = piecewise linear"),
     ("compliance_toe_longitudinal", 4, "rad/N", "toe change per longitudinal tire force (toe-in positive)"),
     ("compliance_camber_longitudinal", 4, "rad/N", "camber change per longitudinal tire force (top outwards)"),
+    ("compliance_camber_aligning", 4, "rad/(N*m)", "camber change per aligning moment (the top the way the moment "
+     "turns the front: ISO-W inclination -c Mz)"),
     ("lateral_compliance", 4, "m/N", "lateral wheel-centre movement per lateral tire force"),
     ("longitudinal_compliance", 4, "m/N", "longitudinal wheel-centre movement per longitudinal tire force"),
     ("camber_stiffness", 4, "N/rad", "the tire's dFy/dγ at the static load, straight running (the compliance "
@@ -420,15 +422,17 @@ def _pack_kc_curves(sp, w, put, P, tables, tire_point, tm, fz0, r0, pressure):
         tables += list(travel) + list(values) + list(hermite_slopes(travel, values, smooth))
     put("compliance_toe_longitudinal", sp.longitudinal_force_compliance_steer, w)
     put("compliance_camber_longitudinal", sp.longitudinal_force_compliance_camber, w)
+    put("compliance_camber_aligning", sp.aligning_moment_compliance_camber, w)
     put("lateral_compliance", sp.lateral_compliance, w)
     put("longitudinal_compliance", sp.longitudinal_compliance, w)
-    if sp.longitudinal_force_compliance_camber != 0.0:
+    if sp.longitudinal_force_compliance_camber != 0.0 or sp.aligning_moment_compliance_camber != 0.0:
         put("force_compliance", 2.0)
     elif sp.longitudinal_force_compliance_steer != 0.0:
         put("force_compliance", max(1.0, P[_P_INDEX["force_compliance"]]))
     # the tire's camber stiffness dFy/dγ at the static load, straight running: a central difference over
     # ±0.01 rad (the linear range of every model here; the compliance camber's force correction)
-    if (sp.lateral_force_compliance_camber, sp.longitudinal_force_compliance_camber) == (0.0, 0.0):
+    if (sp.lateral_force_compliance_camber, sp.longitudinal_force_compliance_camber,
+            sp.aligning_moment_compliance_camber) == (0.0, 0.0, 0.0):
         return
     h = 0.01
     vx = 10.0

@@ -120,7 +120,8 @@ KINEMATIC_CURVES = (
 
 # the compliances (kinematics.py): with the curves above, the K&C data that kinematics_and_compliance switches
 KC_COMPLIANCES = ("lateral_force_compliance_steer", "lateral_force_compliance_camber",
-                  "aligning_moment_compliance_steer", "longitudinal_force_compliance_steer",
+                  "aligning_moment_compliance_steer", "aligning_moment_compliance_camber",
+                  "longitudinal_force_compliance_steer",
                   "longitudinal_force_compliance_camber", "lateral_compliance", "longitudinal_compliance")
 
 
@@ -260,6 +261,13 @@ class SuspensionAxle(Section):
                                                "compliance at the road wheel)", default=0.0,
                                                typical=(0.0, 2e-4), ge=0,
                                                limits=(0.0, 1e-2))  # 0.6 deg per N m: a broken linkage
+    aligning_moment_compliance_camber: quantity("rad/(N*m)", "Camber change of the wheel per unit aligning "
+                                                "moment, positive leaning the top of the wheel the way the "
+                                                "moment turns its front (the moment in the place of the force "
+                                                "of lateral_force_compliance_camber; a strut's top mount and "
+                                                "bushings couple the two)", default=0.0,
+                                                typical=(-5e-5, 5e-5),
+                                                limits=(-1e-3, 1e-3))  # 0.06 deg per N m: beyond any mount
     # the rest of the K&C data (kinematics.py): caster, track and wheelbase change against wheel travel,
     # compliance under the longitudinal force and of the wheel centre; zero (the default) changes nothing
     static_caster: quantity("rad", "Static caster angle of the steering axis, positive with its top rearwards "
