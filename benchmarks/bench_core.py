@@ -155,8 +155,8 @@ def kc_cost(repeats: int) -> tuple[str, str, str]:
             walls[on] = min(walls[on], wall)
     ratio = walls[True] / walls[False]
     verdict = "meets" if ratio <= KC_TARGET else "misses"
-    return (f"(j) the {MANEUVER} run with K&C curves and compliances on against off (a compliance camber "
-            "evaluates the tires a second time, at the new inclination)", f"{walls[True] * 1e3:.0f} ms",
+    return (f"(j) the {MANEUVER} run with K&C curves and compliances on against off (one tire pass; the compliance "
+            "camber's fixed point with the tire linearised in camber)", f"{walls[True] * 1e3:.0f} ms",
             f"{ratio:.2f}x the run without ({verdict} the ≤ {KC_TARGET:g} target)")
 
 

@@ -22,7 +22,8 @@ lateral force
     pneumatic trails separate c_δF and c_δM) and their camber change against the lateral force. A tire
     whose aligning moment is proportional to its side force (the Dugoff tire's constant trail) cannot
     tell the two apart (nor one without an aligning moment): the rig then gives the effective
-    c_δF + c_δM Mz/Fy and NaN for c_δM. The camber changes are separated the same way (c_γF, c_γM). The wheel centre's lateral movement per force gives the lateral
+    c_δF + c_δM Mz/Fy and NaN for c_δM. The camber changes are separated the same way (c_γF, c_γM).
+    The wheel centre's lateral movement per force gives the lateral
     compliance [m/N]; the jacking force per force the roll centre height h_rc = (t/2) (−s ΔF_jack/ΔFy), of
     the transversal bar or the track-change curve alike (kinematics.py: both are the slope dy/dz).
 longitudinal force (braking and traction)
@@ -75,7 +76,8 @@ class KcRig:
     camber_gain [rad/m], camber_gain_quadratic [rad/m²], bump_steer [rad/m], bump_steer_quadratic [rad/m²]
     (bounce); roll_camber [-] (ISO-W inclination per body roll), roll_steer [-] (ε = −dδ/dφ) (roll);
     lateral_force_compliance_steer [rad/N], lateral_force_compliance_camber [rad/N],
-    aligning_moment_compliance_steer, aligning_moment_compliance_camber [rad/(N m)] (lateral force). caster_gain [rad/m], caster_gain_quadratic
+    aligning_moment_compliance_steer, aligning_moment_compliance_camber [rad/(N m)] (lateral force).
+    caster_gain [rad/m], caster_gain_quadratic
     [rad/m²], track_change [1], track_change_quadratic [1/m], longitudinal_wheel_movement [1],
     longitudinal_wheel_movement_quadratic [1/m] (bounce); lateral_compliance [m/N], roll_centre_height [m]
     (lateral force); longitudinal_force_compliance_steer [rad/N] (toe-in per forward force),

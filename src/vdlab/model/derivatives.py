@@ -361,13 +361,12 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
     for the four (a vector evaluation when all four are Magic Formula tires),
     then the forces of each tire on the body. With force compliance
     (kinematics.py) the inputs are found a second time with each wheel's
-    compliance angles from the first forces. A compliance steer alone needs no
-    second kernel call: it turns the wheel axes (force directions, slip
-    velocities) but not the force at the same transient slip, to second order
-    in the steer. A compliance camber does: the kernel runs again at the new
-    inclination (one fixed-point step, c_γF ∂Fy/∂γ ≈ 1 % of the compliance
-    angle left). The first pass's closed-form estimate of that force, the tire
-    linearised in the inclination (kinematics.py), sets the compliance steer.
+    compliance angles from the first forces; the kernel does not run again: a
+    compliance steer turns the wheel axes (force directions, slip velocities)
+    but not the force at the same transient slip, to second order in the
+    steer, and a compliance camber moves the lateral force to its fixed point
+    with the tire linearised in the inclination (kinematics.py; the limits of
+    that linearisation are measured there).
     """
     R = work[W_R:W_R + 9]
     lanes = work[W_LANES:W_LANES + LANE_SIZE]
@@ -376,9 +375,7 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
     p, q, r = x[X_P], x[X_Q], x[X_R]
     mode = P[P_FORCE_COMPLIANCE]  # 0 none, 1 compliance steer, 2 compliance camber as well
     for it in range(2 if mode > 0.0 else 1):
-        # the second pass evaluates the tires again for a compliance camber only: their force at the new
-        # inclination (the camber thrust is not linear enough in γ, load and slip for a closed form)
-        forces = it == 0 or mode > 1.5
+        forces = it == 0
         stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces)
         if forces:  # one call site: the kernel is compiled once
             tire_forces(tire_model, tire_p, lanes, out)

@@ -19,9 +19,10 @@ coefficient ε = −dδ/dφ in the SAE sign, positive steering out of the turn).
 
 Compliance (Gillespie ch. 6, lateral-force and aligning-torque compliance
 steer): each wheel's steer changes by ``c_δF Fy + c_δM Mz`` (towards the force,
-in the moment's direction) and its inclination by ``−c_γF Fy`` (the top
-leaning towards the force: to the left for Fy > 0, a negative ISO-W
-inclination). The forces are the tire's own, found with the kinematic angles;
+in the moment's direction) and its inclination by ``−c_γF Fy − c_γM Mz`` (the
+top leaning towards the force: to the left for Fy > 0, a negative ISO-W
+inclination; and the way the moment turns the wheel's front). The forces are
+the tire's own, found with the kinematic angles;
 the compliance angles then set the wheel once more (one fixed-point step).
 The steer turns the wheel axes (force directions, slip velocities) but does
 not change the tire's force at the same transient slip (to second order in
@@ -70,14 +71,22 @@ The compliance camber needs no second tire evaluation: the tire is
 linearised in the inclination about the first pass, Fy = Fy₀ + C' Δγ with
 the slope C' = C_γ (Fz/Fz₀) (1 − |Fy₀|/(μ_y Fz)) (the camber stiffness C_γ at
 the static load, pack, scaled with the load and faded to zero at full
-sliding, where camber no longer adds force), and the compliance's fixed
-point Δγ = −c_γF Fy − s c_γX Fx is solved in closed form:
-Fy = (Fy₀ − C' s c_γX Fx)/(1 + C' c_γF). The compliance steer then answers
-that force. The error against re-evaluating the tire at the fixed point is
-the slope's error times ΔFy (itself about c_γF C_γ of Fy, a few per cent at
-most): under 1 % of Fy in the typical range; the aligning and overturning
-moments keep their first-pass values (camber's part of them is second order
-here).
+sliding), and the compliance's fixed point Δγ = −c_γF Fy − s c_γX Fx − c_γM Mz
+(the moment's part with the first-pass moment) is solved in closed form:
+Fy = (Fy₀ + C' (−s c_γX Fx − c_γM Mz))/(1 + C' c_γF). The compliance steer
+then answers that force; the aligning and overturning moments keep their
+first-pass values. The limit of this linearisation: the camber thrust of the
+library's tires is far from linear in the inclination, the load and the slip
+(the compact car's front tire at 2.8 kN and 0.5° of slip has ∂Fy/∂γ = −3180,
+−3760 and −4210 N/rad at −1°, 0° and +1° of inclination, where C' gives
+−3020), so the force change of a compliance camber comes out low: the change
+of the understeer gradient that a front c_γF = −1.8e-5 rad/N makes is 64 % of
+the theory's, which evaluates the tire (69 % at the schema's typical
+−4e-6). For the library cars' c_γF of −1e-6 to −1.5e-6 that is about 0.5 % of
+their understeer gradient. A second tire evaluation at the new inclination
+brings it within 1.5 % but costs 1.3× the run, and its compliance steer then
+lags the final force (the K&C rig's 1 % no longer holds): the next step is
+the tire kernel's own ∂Fy/∂γ.
 
 All zero (the default) leaves the wheel with the body's camber and its static
 toe: the kernels then add nothing (x + 0.0 is x), so old files give the same

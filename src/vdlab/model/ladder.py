@@ -147,8 +147,9 @@ _LAYOUT = (
     ("kc_front", 8, "-", "front K&C (kinematics.py, the left wheel; the right mirrored): camber curve linear "
      "[rad/m], quadratic [rad/m^2], toe curve linear, quadratic, lateral-force compliance steer [rad/N], "
      "lateral-force compliance camber [rad/N], aligning-moment compliance steer and camber [rad/(N m)]"),
-    ("kc_rear", 7, "-", "rear K&C, as kc_front"),
-    ("tire_roll_stiffness_front", 1, "N*m/rad", "the front tires' roll stiffness K_t (suspension roll φ − ΔFz t/K_t)"),
+    ("kc_rear", 8, "-", "rear K&C, as kc_front"),
+    ("tire_roll_stiffness_front", 1, "N*m/rad", "the front tires' roll stiffness K_t (suspension roll "
+     "φ − ΔFz t/K_t)"),
     ("tire_roll_stiffness_rear", 1, "N*m/rad", "the rear tires' roll stiffness K_t"),
     ("radius_front", 1, "m", "front effective rolling radius R_e at the static load"),
     ("radius_rear", 1, "m", "rear effective rolling radius R_e"),
