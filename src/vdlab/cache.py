@@ -13,9 +13,19 @@ import os
 from pathlib import Path
 from typing import Iterable
 
-__all__ = ["user_cache_dir", "source_stamp", "PACKAGE"]
+__all__ = ["user_cache_dir", "source_stamp", "remembered", "PACKAGE"]
 
 PACKAGE = Path(__file__).resolve().parent
+
+
+def remembered(store: dict, key, compute, limit: int):
+    """``store[key]``, found by ``compute()`` on its first use: an in-memory memo of data derived from a vehicle
+    or a tire and kept across vehicles (a sweep's cases share them), emptied once it holds ``limit`` entries."""
+    if key not in store:
+        if len(store) >= limit:
+            store.clear()
+        store[key] = compute()
+    return store[key]
 
 
 def user_cache_dir() -> Path:

@@ -107,12 +107,10 @@ def to_si(value, unit: str) -> float:
     expected unit.
     """
     if type(value) is float:  # the common case, an SI number: no abstract-class checks (every validation)
-        if not math.isfinite(value):
-            raise UnitError(f"got {_short(value)}, expected a finite number")
-        return value
-    if isinstance(value, bool) or (isinstance(value, numbers.Number) and not isinstance(value, numbers.Real)):
+        number = value
+    elif isinstance(value, bool) or (isinstance(value, numbers.Number) and not isinstance(value, numbers.Real)):
         raise UnitError(f"got {value!r}, expected a number or a string with a unit, {describe_unit(unit)}")
-    if isinstance(value, numbers.Real):
+    elif isinstance(value, numbers.Real):
         try:
             number = float(value)
         except OverflowError:

@@ -36,6 +36,7 @@ import numpy as np
 
 from vdlab.analysis import check_array, check_choice, check_positive
 from vdlab.analysis.understeer import DEFAULT_TERMS, axle_slips, check_terms
+from vdlab.cache import remembered
 from vdlab.errors import InputError, Problem
 from vdlab.params.derived import G
 
@@ -213,12 +214,8 @@ def cornering_stiffness(vehicle) -> CorneringStiffness:
         for wheel, fz in zip(("fl", "fr", "rl", "rr"), loads):
             tire = tires.from_params(vehicle.data.tire.corner(wheel), vehicle.base_dir)
             # kept across vehicles: a sweep of a suspension or ESC parameter asks for the same tire and load
-            key = (tire.key, float(fz))
-            if key not in _STIFFNESS:
-                if len(_STIFFNESS) >= 256:
-                    _STIFFNESS.clear()
-                _STIFFNESS[key] = float(tires.cornering_stiffness(tire, [fz])[0])
-            values.append(_STIFFNESS[key])
+            values.append(remembered(_STIFFNESS, (tire.key, float(fz)),
+                                     lambda: float(tires.cornering_stiffness(tire, [fz])[0]), 256))
         return CorneringStiffness(values[0] + values[1], values[2] + values[3], "tire model")
     except (ImportError, AttributeError, InputError) as exc:
         given = [vehicle.data.tire.corner(w).cornering_stiffness for w in ("fl", "fr", "rl", "rr")]

@@ -90,6 +90,7 @@ import numpy as np
 
 from vdlab.analysis import check_nonnegative, check_positive
 from vdlab.analysis.roll import load_transfer_per_ay, roll_gradient
+from vdlab.cache import remembered
 from vdlab.errors import InputError, Problem
 from vdlab.params.derived import G
 
@@ -231,18 +232,16 @@ class _Tires:
             # the same tire at the same load, camber, pressure and speed has the same slopes: kept across
             # vehicles, since a sweep of a suspension or ESC parameter builds this model once per case
             shared = (tm.key, float(self.fz0[w]), float(g0), self.pressure[w], self.speed)
-            if shared not in _SLOPES:
-                if len(_SLOPES) >= 256:
-                    _SLOPES.clear()
-                fz, h, hf = self.fz0[w], STEP_SLIP, STEP_LOAD
-                fy, mz = self._eval(w, np.array([fz, fz, fz, fz, fz + hf, fz - hf]),
-                                    np.array([h, -h, 0.0, 0.0, 0.0, 0.0]),
-                                    np.array([g0, g0, g0 + h, g0 - h, g0, g0]))
-                _SLOPES[shared] = (np.array([fy[0] - fy[1], mz[0] - mz[1]]) / (2 * h),
-                                   np.array([fy[2] - fy[3], mz[2] - mz[3]]) / (2 * h),
-                                   np.array([fy[4] - fy[5], mz[4] - mz[5]]) / (2 * hf))
-            self._cache[key] = _SLOPES[shared]
+            self._cache[key] = remembered(_SLOPES, shared, lambda: self._differences(w, g0), 256)
         return self._cache[key]
+
+    def _differences(self, w, g0):
+        """The slopes of wheel w at inclination ``g0`` by central differences in α, γ and Fz."""
+        fz, h, hf = self.fz0[w], STEP_SLIP, STEP_LOAD
+        fy, mz = self._eval(w, np.array([fz, fz, fz, fz, fz + hf, fz - hf]), np.array([h, -h, 0.0, 0.0, 0.0, 0.0]),
+                            np.array([g0, g0, g0 + h, g0 - h, g0, g0]))
+        return (np.array([fy[0] - fy[1], mz[0] - mz[1]]) / (2 * h), np.array([fy[2] - fy[3], mz[2] - mz[3]]) / (2 * h),
+                np.array([fy[4] - fy[5], mz[4] - mz[5]]) / (2 * hf))
 
     def forces(self, w, slip, gamma, fz) -> tuple[float, float]:
         """(Fy, Mz) of wheel w at the bicycle-sign slip A (α = −A), inclination γ and load Fz [N, N m]."""

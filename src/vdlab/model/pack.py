@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vdlab.cache import remembered
 from vdlab.model.electric import ED_N
 from vdlab.model.powertrain import ENGINE_CURVE_SIZE, pack_full_load_curve
 from vdlab.model.state import N_WHEELS, WHEELS
@@ -320,17 +321,17 @@ def esc_understeer_gradient(vehicle) -> float:
     files = tuple(p.stat().st_mtime_ns if p is not None and p.exists() else None
                   for p in (vehicle.tir_path(w) for w in WHEELS))
     key = (vehicle.fingerprint, files)  # a digest: variants of one car share its name and its hash
-    if key not in _ESC_GRADIENTS:
-        if len(_ESC_GRADIENTS) >= 32:
-            _ESC_GRADIENTS.clear()
+
+    def gradient():
         try:
             model = bicycle_model(vehicle)
         except InputError:  # compliances so large that an axle would need no slip: the tires' stiffness alone
             model = bicycle_model(vehicle, terms=("cornering",))
         # an oversteering car's reference is neutral: above the critical speed √(-L/U) the single-track model
         # has no steady state, and its gain would change sign
-        _ESC_GRADIENTS[key] = max(0.0, float(understeer_gradient(model)))
-    return _ESC_GRADIENTS[key]
+        return max(0.0, float(understeer_gradient(model)))
+
+    return remembered(_ESC_GRADIENTS, key, gradient, 32)
 
 
 _ESC_GRADIENTS: dict = {}
