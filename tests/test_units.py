@@ -170,3 +170,57 @@ def test_malformed_lists_name_the_item(text, fragment):
     with pytest.raises(UnitError) as info:
         to_si_list(text, "rad/s")
     assert fragment in str(info.value)
+
+
+# -- conversions kept across processes (units._kept) --------------------------------------------------------
+
+_CHILD = """
+import json, sys
+from vdlab.units import UnitError, to_si
+out = {"values": [to_si(t, u) for t, u in json.loads(sys.argv[1])]}
+out["pint"] = "pint" in sys.modules
+try:
+    to_si("80 km/h", "N")
+except UnitError as exc:
+    out["error"] = str(exc)
+print(json.dumps(out))
+"""
+
+
+def _child(tmp_path, strings, **env):
+    import json
+    import os
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-c", _CHILD, json.dumps(strings)], capture_output=True, text=True,
+                         env={**os.environ, "VDLAB_CACHE_DIR": str(tmp_path), **env}, timeout=120, check=True)
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+def test_a_conversion_made_once_is_read_later_without_pint(tmp_path):
+    strings = [["80 km/h", "m/s"], ["25 deg", "rad"], ["26.7 kN/m", "N/m"], ["1.5 bar", "Pa"]]
+    import json
+
+    first = _child(tmp_path, strings)
+    assert first["pint"]  # the first process converts with pint and keeps what it found
+    files = list(tmp_path.glob("units-*.json"))
+    assert len(files) == 1
+    second = _child(tmp_path, strings)
+    # the same floats, to the bit (JSON keeps a float's shortest repr), and pint never imported for them ...
+    assert second["values"] == first["values"] == [80 / 3.6, 25 * math.pi / 180, 26700.0, 1.5e5]
+    # ... but a wrong unit is still explained by pint, every time: failures are never kept
+    assert "expected a force" in second["error"] and second["error"] == first["error"]
+    assert set(json.loads(files[0].read_text())) == {f"{u}\n{t}" for t, u in strings}
+    assert not second["pint"]
+
+
+def test_a_damaged_or_hostile_file_is_ignored(tmp_path):
+    strings = [["80 km/h", "m/s"]]
+    _child(tmp_path, strings)
+    path = next(tmp_path.glob("units-*.json"))
+    for text in ("{not json", "[1, 2]", '{"m/s\\n80 km/h": "1e400"}', '{"m/s\\n80 km/h": NaN}'):
+        path.write_text(text)
+        assert _child(tmp_path, strings)["values"] == [80 / 3.6]  # converted again, not read from the file
+    path.write_text('{"m/s\\n80 km/h": 12345.0}')  # a planted value is served: the file is the user's own cache
+    assert _child(tmp_path, strings, VDLAB_UNIT_CACHE="0")["values"] == [80 / 3.6]  # ... unless switched off

@@ -195,10 +195,22 @@ def _short(value) -> str:
 
 @lru_cache(maxsize=4096)
 def _parse(text: str, unit: str) -> float:
-    """``text`` in ``unit`` (cached: the same strings come back with every maneuver and vehicle read)."""
+    """``text`` in ``unit`` (cached: the same strings come back with every maneuver and vehicle read; a
+    conversion made once is kept on disk for later processes, :func:`_kept`)."""
     number, rest = _split(text)
     if not rest:
         return number  # a bare number: SI
+    kept = _kept()
+    key = f"{unit}\n{text}"
+    if key in kept:
+        return kept[key]
+    value = _convert(number, rest, text, unit)
+    _keep(kept, key, value)
+    return value
+
+
+def _convert(number: float, rest: str, text: str, unit: str) -> float:
+    """The number times its unit expression ``rest``, in ``unit``, by pint (the dimensions checked)."""
     given = _expression(rest, text)
     target = _declared(unit)
     angles_differ = _angle_power(given) != _angle_power(target)
@@ -211,6 +223,87 @@ def _parse(text: str, unit: str) -> float:
         return float(registry().Quantity(number, given).to(target).magnitude)
     except (pint.errors.PintError, ArithmeticError) as exc:  # e.g. an offset unit in a product (degC*m)
         raise UnitError(f"cannot convert {text!r} to {describe_unit(unit)} ({exc})") from None
+
+
+# -- conversions kept across processes ----------------------------------------------------------------------
+# pint's import and registry cost a process about 0.2 s and 13 MB, for the few unit strings a run reads (the
+# library maneuvers' "80 km/h", an option's "50 km/h"). Each conversion that succeeded is kept as its SI float
+# (pint's own result, so a value is the same float with or without the file) in one small JSON file under the
+# user's cache folder, named after this module's and pint's versions; later processes read those strings
+# without pint. Failures are never kept: a wrong unit is explained by pint's parse each time.
+# VDLAB_UNIT_CACHE=0 turns it off.
+KEPT_LIMIT = 2048  # conversions kept at most (a sweep over thousands of strings stops adding at this size)
+
+
+@lru_cache(maxsize=1)
+def _kept_path():
+    import importlib.util
+    import os
+    from pathlib import Path
+
+    from vdlab import __version__
+    from vdlab.cache import source_stamp, user_cache_dir
+
+    if os.environ.get("VDLAB_UNIT_CACHE", "1").strip().lower() in ("0", "false", "no", "off"):
+        return None
+    spec = importlib.util.find_spec("pint")  # finds the package without importing it
+    pint_file = Path(spec.origin) if spec is not None and spec.origin else None
+    try:
+        pint_stamp = f"{pint_file.stat().st_size}-{pint_file.stat().st_mtime_ns}" if pint_file else "none"
+        stamp = source_stamp([Path(__file__).resolve(), Path(limits.__file__).resolve()])
+    except (OSError, ValueError):
+        return None
+    base = Path(os.environ["VDLAB_CACHE_DIR"]) if os.environ.get("VDLAB_CACHE_DIR") else user_cache_dir()
+    return base / f"units-{__version__}-{stamp}-{pint_stamp}.json"
+
+
+@lru_cache(maxsize=1)
+def _kept() -> dict:
+    """The conversions kept on disk, ``"unit\\ntext"`` -> SI float (empty when the file is missing or unreadable)."""
+    import json
+
+    path = _kept_path()
+    try:
+        data = json.loads(path.read_text(encoding="utf-8")) if path is not None else {}
+    except (OSError, ValueError):
+        return {}
+    if not isinstance(data, dict):
+        return {}
+    return {k: v for k, v in data.items() if isinstance(k, str) and type(v) is float and math.isfinite(v)}
+
+
+def _keep(kept: dict, key: str, value: float) -> None:
+    """Add a conversion and write the file atomically (merged with what other processes wrote meanwhile); a
+    cache that cannot be written is skipped."""
+    import json
+    import os
+    import tempfile
+
+    path = _kept_path()
+    if path is None or len(kept) >= KEPT_LIMIT or not math.isfinite(value):
+        return
+    kept[key] = value
+    tmp = None
+    try:
+        try:
+            on_disk = json.loads(path.read_text(encoding="utf-8"))
+            if isinstance(on_disk, dict):
+                for k, v in on_disk.items():
+                    if isinstance(k, str) and type(v) is float and len(kept) < KEPT_LIMIT:
+                        kept.setdefault(k, v)
+        except (OSError, ValueError):
+            pass
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".units-", suffix=".json")
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            json.dump(kept, f)
+        os.replace(tmp, path)
+    except OSError:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
 
 
 def _split(text: str) -> tuple[float, str]:

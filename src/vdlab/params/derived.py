@@ -83,17 +83,18 @@ def full_load_curve(engine):
     passes through every point and, between two points, stays within their torques (no overshoot of the
     measured plateau, which a 4th-order least-squares fit of a turbo engine's table exceeds by ~6 %).
     The compiled model evaluates the same cubics (:func:`vdlab.model.powertrain.full_load_torque`).
-    Returns a ``scipy.interpolate.PchipInterpolator`` of the engine speed [rad/s] (one per table: the
-    calculators ask for it at every point of their searches).
+    Returns a :class:`vdlab.monotone_cubic.MonotoneCubic` of the engine speed [rad/s] (SciPy's
+    PchipInterpolator to the last bit; one per table: the calculators ask for it at every point of their
+    searches).
     """
     return _pchip(tuple(map(float, engine.torque_curve_speed)), tuple(map(float, engine.torque_curve_torque)))
 
 
 @functools.lru_cache(maxsize=64)
 def _pchip(speed: tuple, torque: tuple):
-    from scipy.interpolate import PchipInterpolator
+    from vdlab.monotone_cubic import MonotoneCubic
 
-    return PchipInterpolator(np.asarray(speed), np.asarray(torque))
+    return MonotoneCubic(speed, torque)
 
 
 def drag_line(engine) -> np.ndarray:
