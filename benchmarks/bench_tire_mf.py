@@ -51,7 +51,7 @@ def four_tire_loop(p, n, out):
     return total
 
 
-@jit
+@jit(nrt=True)
 def four_lane_loop(p, n, forces_only):
     """The same n iterations through the lane kernel, the four tires in one call."""
     lanes = np.zeros(LANE_SIZE)

@@ -28,7 +28,7 @@ from vdlab.model.tires.kernel import load_tire_lanes, tire_forces, tire_forces_l
 TIR = Path(__file__).resolve().parents[1] / "src/vdlab/library/tires/MagicFormula61_Parameters.tir"
 
 
-@jit
+@jit(nrt=True)
 def four_tire_loop(model_id, p, n, pressure):
     """n iterations of four one-point evaluations with varying inputs."""
     out = np.zeros(TIRE_NOUT)
@@ -44,7 +44,7 @@ def four_tire_loop(model_id, p, n, pressure):
     return acc
 
 
-@jit
+@jit(nrt=True)
 def lane_loop(tire_model, tire_p, n, pressure):
     """The same n iterations through the vehicle's four-tire call (inputs written into the lane block)."""
     lanes = np.zeros(LANE_SIZE)

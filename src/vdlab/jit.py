@@ -78,9 +78,19 @@ if not os.environ.get("NUMBA_THREADING_LAYER"):
     numba.config.THREADING_LAYER = "forksafe"
 
 
-def jit(func=None, **overrides):
-    """Compile ``func`` with vdlab's fixed options (``@jit`` or ``@jit()``)."""
-    options = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True}
+def jit(func=None, *, nrt: bool = False, **overrides):
+    """Compile ``func`` with vdlab's fixed options (``@jit`` or ``@jit()``).
+
+    ``nrt``: numba's runtime (reference-counted arrays) for a kernel that allocates arrays (``np.zeros``) or
+    calls one that does; every other kernel runs without it. The model's stages hand views of the run's work
+    and parameter arrays down to their helpers hundreds of times an evaluation, and with the runtime each view
+    is an atomic increment and decrement of its array's count: 17 % of a warm process's CPU samples ran those
+    two (``perf``, NRT_incref and NRT_decref, a loop of 10-s runs), and in the batch kernel both threads
+    counted on the same stacked arrays. A kernel without the runtime only borrows the arrays it is given, so
+    none may return a new array; one that allocates without ``nrt=True`` fails to compile at its
+    ``np.zeros``. (numba's ``_nrt`` target option.)
+    """
+    options = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True, "_nrt": nrt}
     options.update(overrides)
     if func is None:
         return lambda f: numba.njit(**options)(f)

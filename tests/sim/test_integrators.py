@@ -67,7 +67,7 @@ def _f(kind, t, x, out):
         out[1] = 0.0
 
 
-@jit
+@jit(nrt=True)
 def _integrate(kind, A, w, d, c, x0, t_end, n):
     """n steps of the tableau (A, b = w / d, c) with the generic pure steps, as the run loop takes them."""
     s = w.shape[0]
@@ -84,7 +84,7 @@ def _integrate(kind, A, w, d, c, x0, t_end, n):
     return x
 
 
-@jit
+@jit(nrt=True)
 def _integrate_rk4_loop_helpers(kind, x0, t_end, n):
     """n classical RK4 steps with the helpers the run loop uses (stage_point, rk4_step)."""
     x = x0.copy()

@@ -183,7 +183,7 @@ W_CURVE_INCLINATION = W_PATH + 8  # ISO-W inclination change of each wheel's cam
 N_WORK = W_CURVE_INCLINATION + 4
 
 
-@jit
+@jit(nrt=True)
 def new_work(tire_p):
     """A zeroed work array of length N_WORK (one per run), road hints unknown (-1), the tires'
     coefficients ``tire_p`` (4 x TIRE_NPAR) in the lane block."""

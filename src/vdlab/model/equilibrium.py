@@ -45,7 +45,7 @@ from vdlab.model.state import (N_STATE, X_ABS, X_DRIVER_SPEED, X_DRIVER_STEER, X
 from vdlab.model.tires.common import OUT_RE, TIRE_NOUT
 from vdlab.sim.inputs import IN_CLUTCH, IN_GEAR, IN_ROAD_FRICTION, IN_STEERING_WHEEL, N_INPUTS
 
-__all__ = ["initial_state", "evaluate_rhs", "default_inputs", "road_slopes"]
+__all__ = ["initial_state", "evaluate_rhs", "fresh_work", "default_inputs", "road_slopes"]
 
 
 def default_inputs(gear: int = 0) -> np.ndarray:
@@ -56,11 +56,8 @@ def default_inputs(gear: int = 0) -> np.ndarray:
     return u
 
 
-def evaluate_rhs(model, x, u_in, t=0.0, dt=1e-3, road=None):
-    """The staged rhs at state x and inputs u_in, from Python: returns (xdot, work).
-
-    ``road``: packed road tuple (default: the model's flat road).
-    """
+def fresh_work(model, dt=1e-3) -> np.ndarray:
+    """The rhs's work array as a run starts it: the tire lanes loaded, the step and the brakes' speed bands set."""
     from vdlab.model.brakes import brake_speed_band
 
     work = new_work(model.tire_p)
@@ -68,6 +65,16 @@ def evaluate_rhs(model, x, u_in, t=0.0, dt=1e-3, road=None):
     for i in range(4):
         cap = model.P[P_BRAKE_CAPACITY + i]
         work[W_OMEGA_EPS + i] = brake_speed_band(cap if cap > 0 else 1.0, model.P[P_WHEEL_INERTIA + i], dt)
+    return work
+
+
+def evaluate_rhs(model, x, u_in, t=0.0, dt=1e-3, road=None, work=None):
+    """The staged rhs at state x and inputs u_in, from Python: returns (xdot, work).
+
+    ``road``: packed road tuple (default: the model's flat road); ``work``: a copy of :func:`fresh_work` of
+    this model and step to evaluate in (a series of evaluations makes the template once), default a new one.
+    """
+    work = fresh_work(model, dt) if work is None else work
     xdot = np.zeros(N_STATE)
     mode = np.zeros(4, dtype=np.int64)
     rhs(t, np.asarray(x, dtype=float), np.asarray(u_in, dtype=float), model.P, model.tire_model, model.tire_p,
@@ -202,11 +209,13 @@ def initial_state(model, initial_speed: float = 0.0, initial_gear: int = 0, inpu
         u[IN_GEAR] = initial_gear
         return u
 
+    template = fresh_work(model)  # each evaluation starts from a copy, as from a new work array
+
     def residual(xx):
         _horizontal_velocity(xx, v0, direction)
         u = inputs(xx)
         _match_engine(model, xx, initial_gear, u)
-        xd, work = evaluate_rhs(model, xx, u, road=road)
+        xd, work = evaluate_rhs(model, xx, u, road=road, work=template.copy())
         res = [xd[X_W], xd[X_P], xd[X_Q]] + [xd[X_ZU_DOT + i] for i in range(4)]
         if holding:
             res += [xd[X_U] - hold_acceleration]

@@ -507,7 +507,7 @@ W_LADDER_LANES = N_CHANNELS + 10 + TIRE_NOUT  # the four tires' lane block (tire
 N_LADDER_WORK = W_LADDER_LANES + LANE_SIZE
 
 
-@jit
+@jit(nrt=True)
 def ladder_loop(code, x, P, tire_model, tire_p, gears, effs, inputs, input_dt, dt, n_steps, record_every, out,
                 stop_standstill):
     """Integrate model ``code`` with RK4 for ``n_steps`` steps of ``dt`` [s] from ``x`` (updated in place),

@@ -93,6 +93,15 @@ class Vehicle:
 
     def tir_path(self, wheel: str) -> Path | None:
         """Resolved path of the .tir file of a wheel ('fl', 'fr', 'rl', 'rr'), if any."""
+        paths = self._tir_paths
+        return paths[wheel] if wheel in paths else self._resolve_tir(wheel)
+
+    @cached_property
+    def _tir_paths(self) -> dict:
+        # resolved once per (immutable) vehicle: a run's set-up asks for them a dozen times
+        return {w: self._resolve_tir(w) for w in WHEELS}
+
+    def _resolve_tir(self, wheel: str) -> Path | None:
         tir = self.data.tire.corner(wheel).tir_file
         return None if not tir else (self.base_dir / tir).resolve()
 

@@ -46,7 +46,7 @@ __all__ = ["run_batch", "batchable", "prepare_cases", "prepare_vehicles", "run_c
 CHUNK_ROWS = 32  # output rows per call of the run loop inside a case (its scratch rows, one case's working set)
 
 
-@jit(parallel=True)
+@jit(parallel=True, nrt=True)
 def run_batch(x, P, tire_model, tire_p, tables, road, inputs, input_index, input_dt, dt, total_steps,
               record_every, standstill, keep, out, rows, codes, run_data, drv, paths, profiles, path_index,
               control, A, w, d, c, multistep):

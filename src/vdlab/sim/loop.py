@@ -270,7 +270,7 @@ def tcs_cycle(t, x, P, work, tcs):
     return changed
 
 
-@jit
+@jit(nrt=True)
 def run_loop(x, P, tire_model, tire_p, tables, road, inputs, input_dt, dt, n_steps, record_every, out, row0,
              stop_flags, run_data, drv, path, prof, control, A, w, d, c, multistep, history):
     """Integrate up to ``n_steps`` steps of ``dt`` [s] of the explicit Runge-Kutta method (A, w, d, c)

@@ -40,7 +40,7 @@ from vdlab.model.tires.mf61 import mf_evaluate_into, mf_forces, mf_forces_lanes_
 XY_OUTPUTS = (OUT_FX, OUT_FY, OUT_MZ, OUT_MX, OUT_MUX, OUT_MUY, OUT_RE)
 
 
-@jit
+@jit(nrt=True)
 def tire_forces(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
     """Forces of the model ``model_id`` into ``out`` (SI, ISO-W; see common.py)."""
     if model_id == TIRE_MF:
@@ -117,7 +117,7 @@ def tire_forces_lanes_xy(tire_model, tire_p, lanes, out):
             lanes[(LANE_OUT + k) * LANES + w] = out[k]  # (lane_output's slot)
 
 
-@jit
+@jit(nrt=True)
 def tire_evaluate(model_id, p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road):
     """Evaluate over 1-D arrays of equal length N; returns an (N, TIRE_NOUT) array.
 

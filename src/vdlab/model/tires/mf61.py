@@ -345,7 +345,7 @@ def _weight(b, c, e, x):
     return em.cos(c * em.atan(bx - e * (bx - em.atan(bx))))
 
 
-@jit
+@jit(nrt=True)
 def mf_forces(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
     """Magic Formula 6.1 / 5.2 forces and moments at one operating point (through the lane kernel).
 
@@ -639,7 +639,7 @@ def _mf_extras(C, c0, cs, fz, gamma, vx, omega, pressure, O, o0, os):
     O[o0 + os * MF_OUT_RL] = rl
 
 
-@jit
+@jit(nrt=True)
 def mf_evaluate_into(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
     """Row i of ``out`` = :func:`mf_forces` at the i-th inputs, four points at a time through the lanes."""
     lanes = np.zeros(LANE_SIZE)
