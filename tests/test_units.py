@@ -224,3 +224,34 @@ def test_a_damaged_or_hostile_file_is_ignored(tmp_path):
         assert _child(tmp_path, strings)["values"] == [80 / 3.6]  # converted again, not read from the file
     path.write_text('{"m/s\\n80 km/h": 12345.0}')  # a planted value is served: the file is the user's own cache
     assert _child(tmp_path, strings, VDLAB_UNIT_CACHE="0")["values"] == [80 / 3.6]  # ... unless switched off
+
+
+_THREADS = """
+import json, sys, threading
+from vdlab.units import to_si
+errors, values = [], {}
+def convert(k):
+    try:
+        for j in range(20):
+            values[(k, j)] = to_si(f"{k}.{j} km/h", "m/s")
+    except Exception as exc:  # noqa: BLE001 - what the test looks for
+        errors.append(repr(exc))
+threads = [threading.Thread(target=convert, args=(k,)) for k in range(8)]
+[t.start() for t in threads]
+[t.join() for t in threads]
+print(json.dumps({"errors": errors, "n": len(values)}))
+"""
+
+
+def test_threads_converting_at_once_keep_every_conversion(tmp_path):
+    import json
+    import os
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-c", _THREADS], capture_output=True, text=True, timeout=120, check=True,
+                         env={**os.environ, "VDLAB_CACHE_DIR": str(tmp_path)})
+    out = json.loads(run.stdout.strip().splitlines()[-1])
+    assert out == {"errors": [], "n": 160}  # the app's request threads convert side by side
+    kept = json.loads(next(tmp_path.glob("units-*.json")).read_text())
+    assert len(kept) == 160 and kept["m/s\n3.7 km/h"] == 3.7 / 3.6

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 import numbers
 import re
+import threading
 from functools import lru_cache
 
 from vdlab import limits
@@ -46,14 +47,22 @@ class UnitError(ValueError):
     """A value that cannot be read as a quantity in the expected unit."""
 
 
-@lru_cache(maxsize=1)
-def registry():
-    import pint
+_REGISTRY: list = []  # the one pint registry of the process, made on first use
+_REGISTRY_LOCK = threading.Lock()
 
-    # cache_folder=":auto:" keeps the parsed definitions on disk: the registry then builds in
-    # a tenth of the time in every later process
-    ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:")
-    return ureg
+
+def registry():
+    """pint's unit registry, one per process: units of two registries cannot be combined, so threads that
+    convert their first values at the same moment (the app's requests) must not each build one."""
+    if not _REGISTRY:
+        with _REGISTRY_LOCK:
+            if not _REGISTRY:
+                import pint
+
+                # cache_folder=":auto:" keeps the parsed definitions on disk: the registry then builds in
+                # a tenth of the time in every later process
+                _REGISTRY.append(pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:"))
+    return _REGISTRY[0]
 
 
 # Words for the units vdlab declares, used in messages ("expected a speed").
@@ -233,6 +242,7 @@ def _convert(number: float, rest: str, text: str, unit: str) -> float:
 # without pint. Failures are never kept: a wrong unit is explained by pint's parse each time.
 # VDLAB_UNIT_CACHE=0 turns it off.
 KEPT_LIMIT = 2048  # conversions kept at most (a sweep over thousands of strings stops adding at this size)
+_KEEP_LOCK = threading.Lock()
 
 
 @lru_cache(maxsize=1)
@@ -275,21 +285,26 @@ def _kept() -> dict:
 def _keep(kept: dict, key: str, value: float) -> None:
     """Add a conversion and write the file atomically (merged with what other processes wrote meanwhile); a
     cache that cannot be written is skipped."""
+    path = _kept_path()
+    if path is None or len(kept) >= KEPT_LIMIT or not math.isfinite(value):
+        return
+    with _KEEP_LOCK:  # the app converts on several threads: one writer at a time, the dict never resized mid-dump
+        kept[key] = value
+        _write_kept(path, kept)
+
+
+def _write_kept(path, kept: dict) -> None:
     import json
     import os
     import tempfile
 
-    path = _kept_path()
-    if path is None or len(kept) >= KEPT_LIMIT or not math.isfinite(value):
-        return
-    kept[key] = value
     tmp = None
     try:
         try:
             on_disk = json.loads(path.read_text(encoding="utf-8"))
             if isinstance(on_disk, dict):
                 for k, v in on_disk.items():
-                    if isinstance(k, str) and type(v) is float and len(kept) < KEPT_LIMIT:
+                    if isinstance(k, str) and type(v) is float and math.isfinite(v) and len(kept) < KEPT_LIMIT:
                         kept.setdefault(k, v)
         except (OSError, ValueError):
             pass
