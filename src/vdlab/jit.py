@@ -78,6 +78,19 @@ if not os.environ.get("NUMBA_THREADING_LAYER"):
     numba.config.THREADING_LAYER = "forksafe"
 
 
+def _has_runtime_option() -> bool:
+    """Whether this numba takes the ``_nrt`` target option (every release since 0.4x; a private name, so a
+    numba without it compiles every kernel with its runtime: slower, the same results)."""
+    try:
+        from numba.core.options import DefaultOptions
+    except ImportError:
+        return False
+    return hasattr(DefaultOptions, "_nrt")
+
+
+_RUNTIME_OPTION = _has_runtime_option()
+
+
 def jit(func=None, *, nrt: bool = False, **overrides):
     """Compile ``func`` with vdlab's fixed options (``@jit`` or ``@jit()``).
 
@@ -90,7 +103,9 @@ def jit(func=None, *, nrt: bool = False, **overrides):
     none may return a new array; one that allocates without ``nrt=True`` fails to compile at its
     ``np.zeros``. (numba's ``_nrt`` target option.)
     """
-    options = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True, "_nrt": nrt}
+    options = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True}
+    if _RUNTIME_OPTION:
+        options["_nrt"] = nrt
     options.update(overrides)
     if func is None:
         return lambda f: numba.njit(**options)(f)
