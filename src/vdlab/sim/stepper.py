@@ -415,9 +415,8 @@ class Simulator:
         discrete and has none). The relative step is 6e-6 of each value's scale (at least 1); a pedal at a
         bound of its range is differenced one-sided inwards.
         """
-        from vdlab.model.brakes import brake_speed_band
-        from vdlab.model.derivatives import W_DT, W_HINT, W_OMEGA_EPS, new_work, rhs
-        from vdlab.model.pack import P_BRAKE_CAPACITY, P_WHEEL_INERTIA
+        from vdlab.model.derivatives import W_HINT, rhs
+        from vdlab.model.equilibrium import fresh_work
 
         self._require()
         outputs = _select("outputs", outputs, CHANNEL_NAMES)
@@ -426,11 +425,7 @@ class Simulator:
         si = [self._state_index[n] for n in states]
         ci = [_CHANNEL_INDEX[n] for n in outputs]
         P = self.model.P
-        work = new_work(self.model.tire_p)
-        work[W_DT] = self.dt
-        for i in range(4):  # the friction band of a held wheel, as the loop sizes it (loop.run_loop)
-            cap = P[P_BRAKE_CAPACITY + i]
-            work[W_OMEGA_EPS + i] = brake_speed_band(cap if cap > 0.0 else 1.0, P[P_WHEEL_INERTIA + i], self.dt)
+        work = fresh_work(self.model, self.dt)  # the friction band of a held wheel as the loop sizes it
         loop = self._loop
         rd = self._run_data
         mode = np.array([int(rd[loop.RD_ABS_MODE + i]) for i in range(4)], dtype=np.int64)
