@@ -277,6 +277,12 @@ def _kept() -> dict:
         data = json.loads(path.read_text(encoding="utf-8")) if path is not None else {}
     except (OSError, ValueError):
         return {}
+    return _valid_entries(data)
+
+
+def _valid_entries(data) -> dict:
+    """The entries of a file's JSON that can be served: a text key, a finite float (a damaged or foreign file
+    gives none)."""
     if not isinstance(data, dict):
         return {}
     return {k: v for k, v in data.items() if isinstance(k, str) and type(v) is float and math.isfinite(v)}
@@ -301,13 +307,13 @@ def _write_kept(path, kept: dict) -> None:
     tmp = None
     try:
         try:
-            on_disk = json.loads(path.read_text(encoding="utf-8"))
-            if isinstance(on_disk, dict):
-                for k, v in on_disk.items():
-                    if isinstance(k, str) and type(v) is float and math.isfinite(v) and len(kept) < KEPT_LIMIT:
-                        kept.setdefault(k, v)
+            on_disk = _valid_entries(json.loads(path.read_text(encoding="utf-8")))
         except (OSError, ValueError):
-            pass
+            on_disk = {}
+        for k, v in on_disk.items():  # what other processes kept meanwhile
+            if len(kept) >= KEPT_LIMIT:
+                break
+            kept.setdefault(k, v)
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".units-", suffix=".json")
         with os.fdopen(fd, "w", encoding="utf-8") as f:
