@@ -5,6 +5,7 @@ from __future__ import annotations
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.request
 from pathlib import Path
@@ -12,6 +13,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+RUNNING: set = set()  # the servers started and not yet stopped (tests/app/conftest.py shows their logs on a failure)
 _compiled = False
 
 
@@ -41,8 +43,13 @@ def start(*args: str, poll: float = 0.2, within: float = 60.0, port: int | None 
     if "--stand-in" not in args:
         compile_run_loop()
     port = port or free_port()
+    # the server's output (werkzeug logs every request) goes to a file: a pipe that nobody reads while the server
+    # runs fills at 64 kB, after a few hundred requests, and the server then blocks inside its next request
+    log = tempfile.TemporaryFile(mode="w+", encoding="utf-8", prefix="vdlab-app-server-")
     proc = subprocess.Popen([sys.executable, str(Path(__file__).with_name("app_server.py")), str(port), *args],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                            cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, text=True)
+    proc.log = log
+    RUNNING.add(proc)
     url = f"http://127.0.0.1:{port}"
     deadline = time.time() + within
     while True:
@@ -53,10 +60,18 @@ def start(*args: str, poll: float = 0.2, within: float = 60.0, port: int | None 
         except OSError:
             pass
         if proc.poll() is not None or time.time() > deadline:
-            out = proc.stdout.read() if proc.poll() is not None else ""
             proc.kill()
-            pytest.fail(f"the app server did not start: {out[-2000:]}")
+            proc.wait(timeout=10)
+            RUNNING.discard(proc)
+            pytest.fail(f"the app server did not start: {output(proc)[-2000:]}")
         time.sleep(poll)
+
+
+def output(proc: subprocess.Popen) -> str:
+    """What the server has printed so far (its start line, the request log, a traceback)."""
+    proc.log.flush()
+    proc.log.seek(0)
+    return proc.log.read()
 
 
 def stop(proc: subprocess.Popen, within: float = 10.0) -> bool:
@@ -69,3 +84,6 @@ def stop(proc: subprocess.Popen, within: float = 10.0) -> bool:
         proc.kill()
         proc.wait(timeout=10)
         return False
+    finally:
+        RUNNING.discard(proc)
+        proc.log.close()

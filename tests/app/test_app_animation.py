@@ -89,6 +89,24 @@ def test_a_run_without_the_channels_it_needs_is_refused(car):
         animation.run_frames(result)
 
 
+def test_a_saved_result_read_back_is_refused_with_a_reason_not_a_traceback(car, tmp_path):
+    """A result loaded on the Saved results screen holds its channels, not the vehicle model the drawing needs:
+    the 3-D screen says so (the screen's data callback shows a ValueError as the run's message)."""
+    import base64
+
+    from vdlab.app import results_screen
+
+    fake_run(car, duration=2.0).to_csv(tmp_path / "channels.csv")
+    raw = (tmp_path / "channels.csv").read_bytes()
+    _, loaded = results_screen.load("data:text/csv;base64," + base64.b64encode(raw).decode(), "channels.csv")
+    assert loaded.vehicle is None
+    with pytest.raises(ValueError, match="run it again"):
+        animation.run_data(job_of(loaded, "loaded-1"), loaded)
+    named = Result(fake_run(car).data, vehicle="compact")  # a vehicle's name only, as a run folder's summary has
+    with pytest.raises(ValueError, match="vehicle's name only"):
+        animation.run_data(job_of(named), named)
+
+
 def test_the_data_of_a_10_s_run_is_small_json(car):
     data = animation.run_data(job_of(fake_run(car)), fake_run(car))
     text = json.dumps(data, allow_nan=False)

@@ -131,6 +131,7 @@ def test_closed_loop_screen_builds_the_maneuver_the_execution_screen_runs(page):
     page.wait_for_selector(f"{pid(type='cl-error', key='speed')} .field-error")
     assert "'fast'" in page.inner_text(pid(type="cl-error", key="speed"))
     set_field(page, pid(type="cl", key="speed"), "50")
+    page.wait_for_selector(f"{pid(type='cl-error', key='speed')}:not(:has(.field-error))", state="attached")
     set_field(page, pid(type="cl", key="driver.preview_time"), "0")
     page.wait_for_selector(f"{pid(type='cl-error', key='driver.preview_time')} .field-error")
     set_field(page, pid(type="cl", key="driver.preview_time"), "1.4")
@@ -208,9 +209,25 @@ def test_saved_results_load_back_and_join_the_outputs_overlay(page):
     page.wait_for_selector("#output-runs:has-text('loaded-1')")
     page.wait_for_selector("#output-time-plot .scatterlayer .trace")
     shot(page, "screens_outputs_with_loaded_run", "#screen-outputs")
+    # the 3-D screen shows the Outputs screen's runs: a saved result has no vehicle model to draw, and says so
+    tab(page, "anim")
+    page.wait_for_selector("#anim-message:has-text('run it again')")
 
 
-def test_model_comparison_screen_runs_the_picked_models(page):
+def test_model_comparison_screen_runs_the_picked_models(page, server):
+    own = page.context.browser.new_page(viewport={"width": 1400, "height": 1000})  # a tab, and session, of its
+    try:  # own: the maneuver compared is this test's, whatever the tests before left
+        own.goto(server + "/")
+        compare_the_picked_models(own)
+    finally:
+        own.close()
+
+
+def compare_the_picked_models(page):
+    tab(page, "driver")  # the closed-loop screen's default maneuver: one whose duration the comparison may set
+    page.wait_for_selector("#cl-summary:has-text('ready')")
+    page.click("#cl-apply")
+    page.wait_for_selector("#cl-applied")
     tab(page, "compare")
     for box in page.locator("#compare-models input[type=checkbox]").all():
         if box.is_checked():
@@ -224,7 +241,12 @@ def test_model_comparison_screen_runs_the_picked_models(page):
     page.wait_for_selector("#compare-duration-error .field-error")
     set_field(page, "#compare-duration", "4")
     page.click("#compare-run")
-    page.wait_for_selector("#compare-done", timeout=60_000)
+    try:  # queued (the refusals above left an error note there: that one is replaced now)
+        page.wait_for_selector("#compare-queued, #compare-progress, #compare-done, #compare-failed")
+        page.wait_for_selector("#compare-done, #compare-failed", timeout=60_000)
+    except playwright_api.TimeoutError:
+        pytest.fail(f"no comparison: {page.inner_text('#compare-message')}")
+    assert page.locator("#compare-done").count(), page.inner_text("#compare-message")
     page.wait_for_selector("#compare-peaks tbody tr")
     assert "full" in page.inner_text("#compare-peaks")
     shot(page, "screens_model_comparison", "#screen-compare")

@@ -193,7 +193,11 @@ def cones(result, frames: dict) -> dict | None:
 
 
 def run_data(job, result, rate: float = FRAME_RATE, max_frames: int = MAX_FRAMES) -> dict:
-    """Everything the page needs to animate one run (plain JSON values, SI)."""
+    """Everything the page needs to animate one run (plain JSON values, SI); a ValueError for a run without
+    its vehicle model (a saved result read back holds the vehicle's name only, not the dimensions to draw)."""
+    if getattr(result.vehicle, "data", None) is None or getattr(result.vehicle, "derived", None) is None:
+        raise ValueError("a saved result holds its vehicle's name only, not the dimensions to draw it: "
+                         "run it again on the Execution screen to animate it")
     frames = run_frames(result, rate, max_frames)
     return {"id": job.id, "label": f"{job.id} {job.label}", "frames": frames, "vehicle": dimensions(result.vehicle),
             "road": road_surface(result, frames), "cones": cones(result, frames),
