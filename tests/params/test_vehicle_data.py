@@ -67,6 +67,43 @@ def test_with_changes_returns_a_validated_copy():
     assert one.get("suspension.fl.spring_rate") == 31e3
 
 
+def test_changes_leave_the_base_and_its_nested_lists_untouched():
+    """with_changes edits a fresh plain dict: a change of one table (a list) or one value never reaches the base
+    vehicle or the next variant made from it."""
+    before = LIB.to_dict()
+    curve = list(LIB.data.engine.torque_curve_torque)
+    scaled = LIB.with_changes({"engine.torque_curve_torque": [1.1 * t for t in curve]})
+    assert list(scaled.data.engine.torque_curve_torque) == pytest.approx([1.1 * t for t in curve], rel=1e-15)
+    assert LIB.to_dict() == before and list(LIB.data.engine.torque_curve_torque) == curve
+    assert LIB.with_changes({"general.mass": 1400.0}).data.engine.torque_curve_torque == \
+        LIB.data.engine.torque_curve_torque
+
+
+def test_equal_data_are_equal_vehicles_and_any_change_is_seen(tmp_path):
+    """Equality is by content: the same data (another load, a change back to the value) are equal; a change of
+    one bit of one value, or a tire file that resolves to another file, is not."""
+    import shutil
+
+    suv = vdlab.load_vehicle("suv")
+    assert suv == vdlab.load_vehicle("suv") and LIB == LIB.with_changes({"general.mass": LIB.data.general.mass})
+    nudged = math.nextafter(LIB.data.general.mass, math.inf)
+    assert LIB != LIB.with_changes({"general.mass": nudged})
+    assert LIB.with_changes({"suspension.fl.spring_rate": 25e3}) != LIB  # an override, even of the same value
+    import numpy as np  # an override keeps its raw value, which may be numpy's (a sweep's values)
+
+    assert LIB.with_changes({"suspension.fl.spring_rate": np.int64(30000)}) == \
+        LIB.with_changes({"suspension.fl.spring_rate": np.int64(30000)})
+    assert LIB.with_changes({"suspension.fl.spring_rate": np.float64(3e4)}) != LIB
+    # the same tire file named from another folder is the same vehicle; a copy of the file elsewhere is not
+    name = suv.data.tire.front.tir_file  # tires/<file>.tir, relative to the library folder
+    folder, file = name.split("/")
+    text = (suv.base_dir / "suv.toml").read_text(encoding="utf-8")
+    assert text.count(f'"{name}"') == 2
+    assert loads_vehicle(text.replace(f'"{name}"', f'"{file}"'), base_dir=suv.base_dir / folder) == suv
+    shutil.copytree(suv.base_dir / folder, tmp_path / folder)
+    assert type(suv)(data=suv.data, base_dir=tmp_path) != suv
+
+
 def test_vehicle_is_immutable():
     with pytest.raises(Exception):
         LIB.data.general.mass = 1.0

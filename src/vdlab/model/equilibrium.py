@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vdlab.model.body import rotation_body_to_earth
 from vdlab.model.contact import RC_N, RC_NX, RC_NY, RC_NZ, RC_Z, pack_road, road_contact
 from vdlab.model.derivatives import W_DT, W_OMEGA_EPS, W_RE, new_work, rhs
 from vdlab.model.pack import P_BRAKE_CAPACITY, P_FRONT_SHARE, P_IDLE_SPEED, P_STATIC_LOAD, P_WHEEL_INERTIA
@@ -109,11 +110,10 @@ def _match_engine(model, x, gear, u_in):
     x[X_ENGINE_SPEED] = w_in
 
 
-def _horizontal_velocity(x, v0, direction=(1.0, 0.0, 0.0)):
-    """Body velocity of a CG moving at v0 along the earth unit vector ``direction``: v_body = Rᵀ v0 d."""
-    from vdlab.model.body import rotation_body_to_earth
-
-    R = np.zeros(9)
+def _horizontal_velocity(x, v0, direction=(1.0, 0.0, 0.0), R=None):
+    """Body velocity of a CG moving at v0 along the earth unit vector ``direction``: v_body = Rᵀ v0 d
+    (``R``: a float[9] to write the rotation into, a new one by default)."""
+    R = np.zeros(9) if R is None else R
     rotation_body_to_earth(x[X_ROLL], x[X_PITCH], x[X_YAW], R)
     ex, ey, ez = (v0 * c for c in direction)
     x[X_U] = R[0] * ex + R[3] * ey + R[6] * ez
@@ -210,9 +210,10 @@ def initial_state(model, initial_speed: float = 0.0, initial_gear: int = 0, inpu
         return u
 
     template = fresh_work(model)  # each evaluation starts from a copy, as from a new work array
+    rotation = np.zeros(9)
 
     def residual(xx):
-        _horizontal_velocity(xx, v0, direction)
+        _horizontal_velocity(xx, v0, direction, rotation)
         u = inputs(xx)
         _match_engine(model, xx, initial_gear, u)
         xd, work = evaluate_rhs(model, xx, u, road=road, work=template.copy())

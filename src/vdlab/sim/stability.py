@@ -80,10 +80,11 @@ def _rolling(model, x):
     return x
 
 
-def modes(model, x, u_in, dt=1e-3, road=None):
+def modes(model, x, u_in, dt=1e-3, road=None, J=None):
     """Eigenvalues [1/s] of the Jacobian, fastest first, and for each the state that dominates its vector
-    (at a start below the low-speed limit, of the same state rolling at that limit: :func:`_rolling`)."""
-    J = jacobian(model, _rolling(model, x), u_in, dt, road)
+    (at a start below the low-speed limit, of the same state rolling at that limit: :func:`_rolling`;
+    ``J``: that Jacobian where the caller has it)."""
+    J = jacobian(model, _rolling(model, x), u_in, dt, road) if J is None else J
     if not np.all(np.isfinite(J)):
         return np.array([complex(math.inf)]), np.array([int(np.argmax(~np.isfinite(J).all(axis=0)))])
     values, vectors = np.linalg.eig(J)
@@ -171,10 +172,15 @@ def _state_meaning(k: int) -> str:
 
 def check_step(model, x0, u0, dt: float, method: str, road=None) -> Problem | None:
     """A Problem naming the stiff mode when ``method`` at ``dt`` [s] is unstable on the model at (x0, u0)."""
-    values, states = modes(model, x0, u0, dt, road)
+    J = jacobian(model, _rolling(model, x0), u0, dt, road)
+    if np.all(np.isfinite(J)):  # the eigenvalues alone decide; the vectors only name the mode of a failure
+        z = np.linalg.eigvals(J) * dt
+        if not np.any(~np.isfinite(z) | _unstable(method, np.where(np.isfinite(z), z, 0.0))):
+            return None
+    values, states = modes(model, x0, u0, dt, road, J)
     z = values * dt
     bad = np.flatnonzero(~np.isfinite(z) | _unstable(method, np.where(np.isfinite(z), z, 0.0)))
-    if bad.size == 0:
+    if bad.size == 0:  # eigvals and eig disagree in the last bits at the very edge of the region: stable
         return None
     k = int(bad[0])
     limit = stability_limit(method, values)
