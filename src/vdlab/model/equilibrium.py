@@ -36,7 +36,8 @@ import numpy as np
 from vdlab.model.body import rotation_body_to_earth
 from vdlab.model.contact import RC_N, RC_NX, RC_NY, RC_NZ, RC_Z, pack_road, road_contact
 from vdlab.model.derivatives import W_DT, W_OMEGA_EPS, W_RE, new_work, rhs
-from vdlab.model.pack import P_BRAKE_CAPACITY, P_FRONT_SHARE, P_IDLE_SPEED, P_STATIC_LOAD, P_WHEEL_INERTIA
+from vdlab.model.pack import (P_BRAKE_CAPACITY, P_FINAL_DRIVE, P_FRONT_SHARE, P_GEAR_COUNT, P_GEAR_OFFSET,
+                              P_IDLE_SPEED, P_REVERSE_RATIO, P_STATIC_LOAD, P_WHEEL_INERTIA)
 from vdlab.model.electric import ED_INITIAL_SOC
 from vdlab.model.pack import P_ELECTRIC_DRIVE
 from vdlab.model.state import X_STATE_OF_CHARGE
@@ -84,8 +85,6 @@ def evaluate_rhs(model, x, u_in, t=0.0, dt=1e-3, road=None, work=None):
 
 
 def _total_ratio(model, gear: int) -> float:
-    from vdlab.model.pack import P_FINAL_DRIVE, P_GEAR_COUNT, P_GEAR_OFFSET, P_REVERSE_RATIO
-
     P = model.P
     if gear == 0:
         return 0.0

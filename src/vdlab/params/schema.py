@@ -455,6 +455,9 @@ SuspensionOverride = _annotated_override(SuspensionAxle)
 TireOverride = _annotated_override(TireAxle)
 
 
+_WHEEL_INDEX = {w: i for i, w in enumerate(WHEELS)}
+
+
 class _PerWheel(Section):
     """Shared logic of the per-axle groups with per-wheel overrides."""
 
@@ -462,11 +465,13 @@ class _PerWheel(Section):
 
     def corner(self, wheel: str):
         """The section that applies to ``wheel`` ('fl', 'fr', 'rl', 'rr')."""
-        return self._corners[WHEELS.index(wheel)]
+        # read from pydantic's private-attribute slot: ``self._corners`` goes through pydantic's __getattr__,
+        # five times slower, and a run's set-up asks for a corner a hundred times
+        return self.__pydantic_private__["_corners"][_WHEEL_INDEX[wheel]]
 
     @property
     def corners(self) -> tuple:
-        return self._corners
+        return self.__pydantic_private__["_corners"]
 
     @model_validator(mode="after")
     def _merge(self):
