@@ -153,9 +153,14 @@ def test_custom_signals_in_degrees_with_the_steering_limit(page):
     set_field(page, pid(channel=kind, key="frequency", type="sig-key"), "0.5")
     set_field(page, amplitude, "30")
     page.wait_for_selector("#maneuver-summary:has-text('custom')")
-    peak = page.evaluate("() => Math.max(...Array.from(document.querySelector('#maneuver-preview .js-plotly-plot')"
-                         "._fullData[0].y))")
-    assert abs(peak - 30) < 0.1  # 30 is 30 deg at the wheel, not 30 rad
+    peak_js = ("() => { const p = document.querySelector('#maneuver-preview .js-plotly-plot');"
+               " return p && p._fullData && p._fullData.length ? Math.max(...Array.from(p._fullData[0].y)) : null; }")
+    try:  # the preview redraws after each field's callback: wait for the one with both fields
+        page.wait_for_function(f"() => Math.abs(({peak_js})() - 30) < 0.1", timeout=15_000)
+    except playwright_api.TimeoutError:
+        pass  # the assertion below says what the preview shows
+    peak = page.evaluate(peak_js)
+    assert peak is not None and abs(peak - 30) < 0.1, peak  # 30 is 30 deg at the wheel, not 30 rad
     row = page.locator(f".param-row:has({amplitude})")
     assert row.locator(".param-unit").inner_text() == "deg"
     doc = row.locator(".param-typical").bounding_box()
