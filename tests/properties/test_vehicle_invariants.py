@@ -157,14 +157,35 @@ def test_a_closed_loop_run_starts_without_transient(name, speed, grade):
     _count("closed-loop start")
 
 
+def _engine_map_change(car, df, throttle):
+    """An upper bound of how far ax moves because the engine's static torque follows its speed: the largest
+    change of θ T_full + (1 - θ) T_drag (the model's map, at the recorded engine speed clipped to the table)
+    over the run, through the gear at 100 % efficiency, over R_e m (the wheels' and engine's inertia would
+    only take some of it)."""
+    from vdlab.analysis.performance import wheel_radius
+    from vdlab.params.derived import drag_line, full_load_curve
+    from vdlab.params.drivetrain import final_drive_ratio, gear_ratios
+
+    e = car.data.engine
+    w = np.clip(df.engine_speed.to_numpy(), e.torque_curve_speed[0], e.torque_curve_speed[-1])
+    b0, b1 = drag_line(e)
+    torque = throttle * full_load_curve(e)(w) + (1.0 - throttle) * (b0 + b1 * w)
+    gear = int(df.gear.iloc[0])
+    ratio = gear_ratios(car)[gear - 1] * final_drive_ratio(car) if gear > 0 else 0.0
+    return float(np.abs(torque - torque[0]).max()) * ratio / (wheel_radius(car) * car.data.general.mass)
+
+
 @examples(8)
 @given(name=st.sampled_from(CARS), speed=st.floats(10.0, 130.0), throttle=st.floats(0.0, 1.0),
        grade=st.floats(-0.06, 0.08))
 def test_an_open_loop_run_starts_in_the_steady_state_of_its_inputs(name, speed, throttle, grade):
-    """Constant inputs: ax moves only as the engine's torque follows its rising speed, at most 2 % of ax in the
-    first 100 ms (a start transient was 0.65 m/s² within 50 ms), and ay stays at zero."""
+    """Constant inputs: ax moves only as the engine's torque follows its rising speed (at most 2 % of ax in the
+    first 100 ms, plus what the engine map's change at the recorded engine speeds explains: a turbo-diesel's
+    torque rises 16 % over its first 100 ms at full load from 1100 rpm), so a start transient (one was
+    0.65 m/s² within 50 ms at constant engine torque) is caught, and ay stays at zero."""
     m = OpenLoop(duration=0.2, initial_speed=speed / 3.6, throttle=throttle)
     df = vdlab.simulate(name, m, road=_road(grade), output_rate=1000).df.iloc[:101]
     drift = np.abs(df.ax - df.ax.iloc[0]).max()
-    assert drift < 0.05 + 0.02 * abs(df.ax.iloc[0]) and np.abs(df.ay).max() < 0.05, (name, speed, throttle, drift)
+    allowed = 0.05 + 0.02 * abs(df.ax.iloc[0]) + _engine_map_change(vdlab.load_vehicle(name), df, throttle)
+    assert drift < allowed and np.abs(df.ay).max() < 0.05, (name, speed, throttle, drift, allowed)
     _count("open-loop start")
