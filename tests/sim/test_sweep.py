@@ -62,6 +62,11 @@ def test_bad_path_raises_with_a_suggestion_before_any_run(monkeypatch):
         sweep(CAR, SHORT, {"suspension.front.spring_rat": ["1x"]}, workers=1, progress=False)
     with pytest.raises(InputError, match="unknown metric 'max_yaw_rat'.*did you mean 'max_yaw_rate'"):
         sweep(CAR, SHORT, {SPRING: ["1x"]}, metrics=["max_yaw_rat"], workers=1, progress=False)
+    with pytest.raises(InputError) as bad:  # each bad entry named, and no "got no metric" beside them
+        sweep(CAR, SHORT, {SPRING: ["1x"]}, metrics=[("max_ay", "max_ay"), 3], workers=1, progress=False)
+    assert [p.value for p in bad.value.problems] == [("max_ay", "max_ay"), 3]
+    with pytest.raises(InputError, match="got no metric, expected at least one"):
+        sweep(CAR, SHORT, {SPRING: ["1x"]}, metrics=[], workers=1, progress=False)
 
 
 def test_invalid_value_fails_its_case_and_the_others_complete():

@@ -166,7 +166,7 @@ def _metric_names(metrics) -> list[tuple[str, Any]]:
         else:
             problems.append(Problem("metrics", f"got {metric!r}, expected a metric name or a function "
                                     "Result -> float", metric))
-    if not out:
+    if not out and not problems:  # bad entries are named above: "no metric" is said of an empty list only
         problems.append(Problem("metrics", "got no metric, expected at least one (e.g. 'max_yaw_rate')"))
     if problems:
         raise InputError(problems, source="sweep")
