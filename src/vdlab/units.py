@@ -270,19 +270,19 @@ def _kept_path():
 @lru_cache(maxsize=1)
 def _kept() -> dict:
     """The conversions kept on disk, ``"unit\\ntext"`` -> SI float (empty when the file is missing or unreadable)."""
+    path = _kept_path()
+    return {} if path is None else _read_kept(path)
+
+
+def _read_kept(path) -> dict:
+    """The entries of the file that can be served: a text key, a finite float (a missing, damaged or foreign
+    file gives none)."""
     import json
 
-    path = _kept_path()
     try:
-        data = json.loads(path.read_text(encoding="utf-8")) if path is not None else {}
+        data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return {}
-    return _valid_entries(data)
-
-
-def _valid_entries(data) -> dict:
-    """The entries of a file's JSON that can be served: a text key, a finite float (a damaged or foreign file
-    gives none)."""
     if not isinstance(data, dict):
         return {}
     return {k: v for k, v in data.items() if isinstance(k, str) and type(v) is float and math.isfinite(v)}
@@ -306,11 +306,7 @@ def _write_kept(path, kept: dict) -> None:
 
     tmp = None
     try:
-        try:
-            on_disk = _valid_entries(json.loads(path.read_text(encoding="utf-8")))
-        except (OSError, ValueError):
-            on_disk = {}
-        for k, v in on_disk.items():  # what other processes kept meanwhile
+        for k, v in _read_kept(path).items():  # what other processes kept meanwhile
             if len(kept) >= KEPT_LIMIT:
                 break
             kept.setdefault(k, v)

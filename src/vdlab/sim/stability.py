@@ -127,6 +127,12 @@ def _unstable(method: str, z: np.ndarray) -> np.ndarray:
     return (growth > 1.0 + GROWTH_MARGIN) & (growth > np.abs(np.exp(z)) + GROWTH_MARGIN)
 
 
+def _failing(method: str, z: np.ndarray) -> np.ndarray:
+    """Points z = lambda dt that fail a step: not finite, or :func:`_unstable`."""
+    finite = np.isfinite(z)
+    return ~finite | _unstable(method, np.where(finite, z, 0.0))
+
+
 def stability_limit(method: str, eigenvalues) -> float:
     """The longest step [s] for which ``method`` is stable on all ``eigenvalues`` (inf: none limits it)."""
     lam = np.asarray(eigenvalues, dtype=complex)
@@ -175,11 +181,11 @@ def check_step(model, x0, u0, dt: float, method: str, road=None) -> Problem | No
     J = jacobian(model, _rolling(model, x0), u0, dt, road)
     if np.all(np.isfinite(J)):  # the eigenvalues alone decide; the vectors only name the mode of a failure
         z = np.linalg.eigvals(J) * dt
-        if not np.any(~np.isfinite(z) | _unstable(method, np.where(np.isfinite(z), z, 0.0))):
+        if not np.any(_failing(method, z)):
             return None
     values, states = modes(model, x0, u0, dt, road, J)
     z = values * dt
-    bad = np.flatnonzero(~np.isfinite(z) | _unstable(method, np.where(np.isfinite(z), z, 0.0)))
+    bad = np.flatnonzero(_failing(method, z))
     if bad.size == 0:  # eigvals and eig disagree in the last bits at the very edge of the region: stable
         return None
     k = int(bad[0])
