@@ -30,6 +30,7 @@ import pandas  # noqa: F401  (imported with the app: this screen's first two cal
 from dash import ClientsideFunction, Input, Output, State, dcc, html
 
 from vdlab.app import common, jobs, limits, outputs, specs
+from vdlab.params import Vehicle
 
 TITLE = "3-D"
 FRAME_RATE = 30.0  # Hz: frames sent per second of simulated time (the browser interpolates between them)
@@ -195,7 +196,7 @@ def cones(result, frames: dict) -> dict | None:
 def run_data(job, result, rate: float = FRAME_RATE, max_frames: int = MAX_FRAMES) -> dict:
     """Everything the page needs to animate one run (plain JSON values, SI); a ValueError for a run without
     its vehicle model (a saved result read back holds the vehicle's name only, not the dimensions to draw)."""
-    if getattr(result.vehicle, "data", None) is None or getattr(result.vehicle, "derived", None) is None:
+    if not isinstance(result.vehicle, Vehicle):
         raise ValueError("a saved result holds its vehicle's name only, not the dimensions to draw it: "
                          "run it again on the Execution screen to animate it")
     frames = run_frames(result, rate, max_frames)
