@@ -63,7 +63,9 @@ def start(*args: str, poll: float = 0.2, within: float = 60.0, port: int | None 
             proc.kill()
             proc.wait(timeout=10)
             RUNNING.discard(proc)
-            pytest.fail(f"the app server did not start: {output(proc)[-2000:]}")
+            out = output(proc)
+            log.close()
+            pytest.fail(f"the app server did not start: {out[-2000:]}")
         time.sleep(poll)
 
 
