@@ -31,15 +31,20 @@ import math
 
 from vdlab.jit import jit
 
-__all__ = ["rotation_body_to_earth", "euler_rates", "body_accelerations"]
+__all__ = ["rotation_body_to_earth", "rotation_from_trig", "euler_rates", "body_accelerations"]
 
 
 @jit
 def rotation_body_to_earth(phi, theta, psi, R):
     """Fill R (float64[9], row-major) with Rz(ψ) Ry(θ) Rx(φ) [angles in rad]."""
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
+    rotation_from_trig(math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi),
+                       math.sin(psi), R)
+
+
+@jit
+def rotation_from_trig(cf, sf, ct, st, cp, sp, R):
+    """Fill R (float64[9], row-major) with Rz(ψ) Ry(θ) Rx(φ) from the cosines and sines of φ, θ, ψ (the rhs
+    computes them once and reuses them)."""
     # z-y'-x'' rotation matrix (Diebel 2006, eq. 67, transposed to body -> earth)
     R[0] = cp * ct
     R[1] = cp * st * sf - sp * cf
@@ -53,11 +58,9 @@ def rotation_body_to_earth(phi, theta, psi, R):
 
 
 @jit
-def euler_rates(phi, theta, p, q, r, out3):
-    """Euler-angle rates (φ̇, θ̇, ψ̇) [rad/s] from body rates p, q, r (z-y'-x'' kinematics)."""
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct = math.cos(theta)
-    tt = math.tan(theta)
+def euler_rates(cf, sf, ct, tt, p, q, r, out3):
+    """Euler-angle rates (φ̇, θ̇, ψ̇) [rad/s] from body rates p, q, r (z-y'-x'' kinematics), given cos φ,
+    sin φ, cos θ and tan θ (the rhs computes them once with the rotation)."""
     out3[0] = p + (q * sf + r * cf) * tt  # roll rate, z-y'-x'' kinematic equation
     out3[1] = q * cf - r * sf  # pitch rate
     out3[2] = (q * sf + r * cf) / ct  # yaw rate

@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from vdlab.jit import jit
-from vdlab.model.body import body_accelerations, euler_rates, rotation_body_to_earth
+from vdlab.model.body import body_accelerations, euler_rates, rotation_from_trig
 from vdlab.model.brakes import ABS_BUILD_RATE, ABS_RELEASE_RATE, abs_pressure_rates, brake_torque_on_wheel, \
     brake_torques, with_pressure_request
 from vdlab.model.esc import ESC_COMMAND, ESC_N, ESC_REDUCTION, ESC_START, ESC_T0, esc_lagged
@@ -180,7 +180,11 @@ W_EV_REGEN = W_TCS + TCS_N  # the motors' regenerative braking torques at the wh
 W_EV = W_EV_REGEN + 2  # the electric drive's output block (model.electric, EV_NOUT)
 W_PATH = W_EV + EV_NOUT  # slopes of each wheel centre's path in body axes, dx/dz and dy/dz (kinematics, 4 x 2)
 W_CURVE_INCLINATION = W_PATH + 8  # ISO-W inclination change of each wheel's camber curve at its travel (4)
-N_WORK = W_CURVE_INCLINATION + 4
+# values found once an evaluation and read again by a later stage or pass (each libm call once):
+W_BODY_TRIG = W_CURVE_INCLINATION + 4  # cos φ, sin φ, cos θ, sin θ of the body's roll and pitch (4)
+W_STEER_TRIG = W_BODY_TRIG + 4  # cos δ, sin δ of each wheel's steer angle as the tire forces use it (4 x 2)
+W_CONTACT_VE = W_STEER_TRIG + 8  # contact-point velocity of each tire, earth axes (4 x 3)
+N_WORK = W_CONTACT_VE + 12
 
 
 @jit(nrt=True)
@@ -231,8 +235,10 @@ def stage_kinematics(t, x, u_in, P, tables, work, xdot):
     u, v, w = x[X_U], x[X_V], x[X_W]
     p, q, r = x[X_P], x[X_Q], x[X_R]
     R = work[W_R:W_R + 9]
-    rotation_body_to_earth(phi, theta, psi, R)
-    euler_rates(phi, theta, p, q, r, work[W_EULER:W_EULER + 3])
+    cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+    work[W_BODY_TRIG], work[W_BODY_TRIG + 1], work[W_BODY_TRIG + 2], work[W_BODY_TRIG + 3] = cf, sf, ct, st
+    rotation_from_trig(cf, sf, ct, st, math.cos(psi), math.sin(psi), R)
+    euler_rates(cf, sf, ct, math.tan(theta), p, q, r, work[W_EULER:W_EULER + 3])
     xdot[X_ROLL] = work[W_EULER]
     xdot[X_PITCH] = work[W_EULER + 1]
     xdot[X_YAW] = work[W_EULER + 2]
@@ -439,22 +445,33 @@ def stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces):
         if d_incl != 0.0:
             cos_incl = math.cos(P[P_STATIC_INCLINATION + i] + d_incl)
             sin_incl = math.sin(P[P_STATIC_INCLINATION + i] + d_incl)
-        wheel_axes(R, work[CH_STEER_ANGLE + i], cos_incl, sin_incl, nx, ny, nz, ax7)
+        delta = work[CH_STEER_ANGLE + i]
+        cd, sd = 1.0, 0.0  # an unsteered wheel without two libm calls
+        if delta != 0.0:
+            cd, sd = math.cos(delta), math.sin(delta)
+        work[W_STEER_TRIG + 2 * i], work[W_STEER_TRIG + 2 * i + 1] = cd, sd  # the last pass's: stage_body's too
+        wheel_axes(R, cd, sd, cos_incl, sin_incl, nx, ny, nz, ax7)
         work[CH_CAMBER + i] = ax7[6]
-        # contact-point velocity: v + ω × r_c + ż e_z (body), then earth, then wheel axes
-        kc = W_RC + 3 * i
-        cx, cy, cz = work[kc], work[kc + 1], work[kc + 2]
-        vbx = x[X_U] + q * cz - r * cy
-        vby = x[X_V] + r * cx - p * cz
-        vbz = x[X_W] + p * cy - q * cx + x[X_ZU_DOT + i]
-        if P[P_WHEEL_PATH + i] > 0.0:  # the contact point moves along the wheel's path: (X', s Y') ż, the scrub
-            vbx += work[W_PATH + 2 * i] * x[X_ZU_DOT + i]
-            vby += work[W_PATH + 2 * i + 1] * x[X_ZU_DOT + i]
-        vex = R[0] * vbx + R[1] * vby + R[2] * vbz
-        vey = R[3] * vbx + R[4] * vby + R[5] * vbz
-        vez = R[6] * vbx + R[7] * vby + R[8] * vbz
+        kv = W_CONTACT_VE + 3 * i
+        if it == 0:
+            # contact-point velocity: v + ω × r_c + ż e_z (body), then earth (the same at the second pass)
+            kc = W_RC + 3 * i
+            cx, cy, cz = work[kc], work[kc + 1], work[kc + 2]
+            vbx = x[X_U] + q * cz - r * cy
+            vby = x[X_V] + r * cx - p * cz
+            vbz = x[X_W] + p * cy - q * cx + x[X_ZU_DOT + i]
+            if P[P_WHEEL_PATH + i] > 0.0:  # the contact point moves along the wheel's path: (X', s Y') ż, the scrub
+                vbx += work[W_PATH + 2 * i] * x[X_ZU_DOT + i]
+                vby += work[W_PATH + 2 * i + 1] * x[X_ZU_DOT + i]
+            work[kv] = R[0] * vbx + R[1] * vby + R[2] * vbz
+            work[kv + 1] = R[3] * vbx + R[4] * vby + R[5] * vbz
+            work[kv + 2] = R[6] * vbx + R[7] * vby + R[8] * vbz
+        vex, vey, vez = work[kv], work[kv + 1], work[kv + 2]
+        # ... in wheel axes
         work[CH_WHEEL_VX + i] = vex * ax7[0] + vey * ax7[1] + vez * ax7[2]
         work[W_WHEEL_VY + i] = vex * ax7[3] + vey * ax7[4] + vez * ax7[5]
+        if it == 1:
+            continue  # the transient slips are states: the first pass's
         # the kernel's inputs: transient slips (Pacejka TVD §7.2 contact-point model), load, camber, speeds
         kappa, alpha = transient_slips(x[X_TIRE_U + i], x[X_TIRE_V + i], P[P_RELAXATION_X + i],
                                        P[P_RELAXATION_Y + i])  # relaxation lengths at the static load (see pack)
@@ -562,8 +579,10 @@ def stage_actuators(x, P, tables, abs_mode, work, xdot):
     """Aerodynamics, brakes and ABS, powertrain and the wheel spin equations."""
     # the wind over ground at the car: the input's plus the road map's crosswind (earth axes)
     w_in, chi_in = work[CH_WIND_SPEED], work[CH_WIND_DIRECTION]  # the input (record_inputs)
-    wind_x = w_in * math.cos(chi_in) + work[W_ROAD_WIND]
-    wind_y = w_in * math.sin(chi_in) + work[W_ROAD_WIND + 1]
+    wind_x, wind_y = work[W_ROAD_WIND], work[W_ROAD_WIND + 1]  # (the sum is never -0: adding 0 w_in is exact)
+    if w_in != 0.0:
+        wind_x += w_in * math.cos(chi_in)
+        wind_y += w_in * math.sin(chi_in)
     work[CH_WIND_SPEED] = math.sqrt(wind_x * wind_x + wind_y * wind_y)
     work[CH_WIND_DIRECTION] = math.atan2(wind_y, wind_x) if work[CH_WIND_SPEED] > 0.0 else chi_in
     # the CG's velocity relative to the air (no wind: (u, v) exactly); areas packed as C·A_f: frontal area 1
@@ -831,9 +850,8 @@ def stage_body(x, P, work, xdot):
     hx, hy = 0.0, 0.0
     for i in range(4):
         spin = P[P_WHEEL_INERTIA + i] * x[X_OMEGA + i]
-        delta = work[CH_STEER_ANGLE + i]
-        hx -= spin * math.sin(delta)
-        hy += spin * math.cos(delta)
+        hx -= spin * work[W_STEER_TRIG + 2 * i + 1]  # sin δ_i, cos δ_i of the tire stage
+        hy += spin * work[W_STEER_TRIG + 2 * i]
     p, q, r = x[X_P], x[X_Q], x[X_R]
     M[0] += r * hy  # -(Ω × H) with H = (hx, hy, 0)
     M[1] -= r * hx
@@ -852,8 +870,7 @@ def stage_body(x, P, work, xdot):
     abx = acc[0] + q * w - r * v
     aby = acc[1] + r * u - p * w
     abz = acc[2] + p * v - q * u
-    cf, sf = math.cos(x[X_ROLL]), math.sin(x[X_ROLL])
-    ct, st = math.cos(x[X_PITCH]), math.sin(x[X_PITCH])
+    cf, sf, ct, st = work[W_BODY_TRIG], work[W_BODY_TRIG + 1], work[W_BODY_TRIG + 2], work[W_BODY_TRIG + 3]
     ay = cf * aby - sf * abz
     az1 = sf * aby + cf * abz
     ax = ct * abx + st * az1

@@ -72,17 +72,14 @@ def wheel_spin_acceleration(inertia, drive_torque, brake_torque, fx, radius, rr_
 
 
 @jit
-def wheel_axes(R, delta, cos_incl0, sin_incl0, nx, ny, nz, out7):
+def wheel_axes(R, cd, sd, cos_incl0, sin_incl0, nx, ny, nz, out7):
     """Wheel axes on the road and inclination.
 
-    R : float64[9] body -> earth rotation; delta : steer angle [rad];
-    cos_incl0, sin_incl0 : cosine and sine of the static inclination (ISO-W);
+    R : float64[9] body -> earth rotation; cd, sd : cosine and sine of the steer angle;
+    cos_incl0, sin_incl0 : cosine and sine of the inclination (ISO-W);
     n : road normal (earth). Writes x_w (3), y_w (3) in earth axes and γ [rad] into out7.
     """
     cg, sg = cos_incl0, sin_incl0
-    cd, sd = 1.0, 0.0  # an unsteered wheel (the rear ones) without two libm calls
-    if delta != 0.0:
-        cd, sd = math.cos(delta), math.sin(delta)
     # spin axis in body axes: (0, 1, 0) tilted by the inclination about x, then steered about z
     ab0, ab1, ab2 = -sd * cg, cd * cg, sg
     ax = R[0] * ab0 + R[1] * ab1 + R[2] * ab2

@@ -341,17 +341,14 @@ def run_loop(x, P, tire_model, tire_p, tables, road, inputs, input_dt, dt, n_ste
         for j in range(N_INPUTS):  # the last driver value of each channel the driver sets now
             if _channel_source(t, control, j) == 1:
                 run_data[RD_HELD + j] = u_in[j]
-        # stop checks at the current state; a non-finite state or row is not recorded
-        finite = True
+        # stop checks at the current state; a non-finite state or row is not recorded (|v| < inf is false
+        # for inf and NaN; without an early exit the compiler checks several values at once)
+        bad = False
         for i in range(N_STATE):
-            if not math.isfinite(x[i]):
-                finite = False
-                break
+            bad |= not abs(x[i]) < math.inf
         for ch in range(N_CHANNELS):
-            if not math.isfinite(work[ch]):
-                finite = False
-                break
-        if not finite:
+            bad |= not abs(work[ch]) < math.inf
+        if bad:
             code = STOP_NONFINITE
             break
         diverged = abs(work[CH_AX]) > DIVERGED_ACCELERATION or abs(work[CH_AY]) > DIVERGED_ACCELERATION \
