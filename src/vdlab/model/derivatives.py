@@ -467,7 +467,7 @@ def stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces):
             work[kv + 1] = R[3] * vbx + R[4] * vby + R[5] * vbz
             work[kv + 2] = R[6] * vbx + R[7] * vby + R[8] * vbz
         vex, vey, vez = work[kv], work[kv + 1], work[kv + 2]
-        # ... in wheel axes
+        # the contact-point velocity in wheel axes
         work[CH_WHEEL_VX + i] = vex * ax7[0] + vey * ax7[1] + vez * ax7[2]
         work[W_WHEEL_VY + i] = vex * ax7[3] + vey * ax7[4] + vez * ax7[5]
         if it == 1:
@@ -579,7 +579,8 @@ def stage_actuators(x, P, tables, abs_mode, work, xdot):
     """Aerodynamics, brakes and ABS, powertrain and the wheel spin equations."""
     # the wind over ground at the car: the input's plus the road map's crosswind (earth axes)
     w_in, chi_in = work[CH_WIND_SPEED], work[CH_WIND_DIRECTION]  # the input (record_inputs)
-    wind_x, wind_y = work[W_ROAD_WIND], work[W_ROAD_WIND + 1]  # (the sum is never -0: adding 0 w_in is exact)
+    # without a wind input the road's crosswind alone: the same value as adding 0 cos χ to it (that sum starts at +0)
+    wind_x, wind_y = work[W_ROAD_WIND], work[W_ROAD_WIND + 1]
     if w_in != 0.0:
         wind_x += w_in * math.cos(chi_in)
         wind_y += w_in * math.sin(chi_in)
