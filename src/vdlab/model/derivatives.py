@@ -381,9 +381,8 @@ def stage_tires(x, P, tire_model, tire_p, work, xdot):
     p, q, r = x[X_P], x[X_Q], x[X_R]
     mode = P[P_FORCE_COMPLIANCE]  # 0 none, 1 compliance steer, 2 compliance camber as well
     for it in range(2 if mode > 0.0 else 1):
-        forces = it == 0
-        stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces)
-        if forces:  # one call site: the kernel is compiled once
+        stage_tire_inputs(x, P, work, lanes, R, p, q, r, it)
+        if it == 0:  # one call site: the kernel is compiled once
             tire_forces(tire_model, tire_p, lanes, out)
     stage_tire_outputs(x, P, work, lanes, R, tmp2, xdot)
     wheel_centre_compliance(P, work)
@@ -407,8 +406,8 @@ def wheel_centre_compliance(P, work):
 
 
 @jit
-def stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces):
-    """Wheel axes, inclination, contact-point velocities and (``forces``) the kernel inputs of the four
+def stage_tire_inputs(x, P, work, lanes, R, p, q, r, it):
+    """Wheel axes, inclination, contact-point velocities and (pass ``it`` = 0) the kernel inputs of the four
     tires; at pass ``it`` = 1 with the compliance angles of the forces the kernel gave at pass 0."""
     for i in range(4):
         kn = W_N + 3 * i
@@ -477,8 +476,6 @@ def stage_tire_inputs(x, P, work, lanes, R, p, q, r, it, forces):
                                        P[P_RELAXATION_Y + i])  # relaxation lengths at the static load (see pack)
         work[CH_SLIP_RATIO + i] = kappa
         work[CH_SLIP_ANGLE + i] = alpha
-        if not forces:
-            continue
         mirror = P[P_TIRE_MIRROR + i]  # a tire measured on the other side runs mirrored (pack)
         set_lane_inputs(lanes, i, work[CH_FZ + i], kappa, alpha * mirror, ax7[6] * mirror, work[CH_WHEEL_VX + i],
                         x[X_OMEGA + i], P[P_TIRE_PRESSURE + i], work[W_MU + i])
