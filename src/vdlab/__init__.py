@@ -11,7 +11,14 @@ vehicles, and not even pydantic for a process that only draws plots (the
 plot worker of ``vdlab run``).
 """
 
-from vdlab.errors import InputError, VdlabError
+import os as _os
+
+# numba formats a message for every overload it tries and rejects while it types a call (tens of thousands while
+# it compiles the model), and with colorama installed each one sets up and tears down colour on the terminal:
+# plain messages compile the kernels about 2 % faster. Read when numba is first imported; a user's own setting wins.
+_os.environ.setdefault("NUMBA_DISABLE_ERROR_MESSAGE_HIGHLIGHTING", "1")
+
+from vdlab.errors import InputError, VdlabError  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -34,7 +34,7 @@ from vdlab.model.tires.dugoff import pack_dugoff
 from vdlab.model.tires.pacejka89 import A_1987, B_1987, C_1987, N_A, N_B, N_C, pack_pacejka89
 
 __all__ = [
-    "TireModel", "TireForces", "Characteristics", "dugoff", "pacejka89", "load_tir",
+    "TireModel", "TireForces", "Characteristics", "dugoff", "pacejka89", "load_tir", "tir_nominal",
     "from_params", "evaluate", "characteristics", "cornering_stiffness",
 ]
 
@@ -195,6 +195,18 @@ def load_tir(path) -> TireModel:
     return TireModel(TIRE_MF, "mf", p.copy(), float(nom["UNLOADED_RADIUS"]),
                      float(nom["FNOMIN"]), float(nom["LONGVL"]),
                      float(nom.get("INFLPRES") or nom.get("NOMPRES") or 0.0), str(path), side)
+
+
+def tir_nominal(path) -> dict:
+    """The nominal values of a ``.tir`` file (:func:`vdlab.model.tires.mf61.mf_nominal`), read once per version
+    of the file as :func:`load_tir` reads it."""
+    path = Path(path)
+    if not path.is_file():  # read_tir says what is wrong with it
+        from vdlab.io.tir import read_tir
+        from vdlab.model.tires.mf61 import mf_nominal
+
+        return mf_nominal(read_tir(path))
+    return dict(_read_tir_cached(str(path.resolve()), *_file_stamp(path))[1])
 
 
 def _file_stamp(path: Path) -> tuple[int, int]:

@@ -210,21 +210,34 @@ def initial_state(model, initial_speed: float = 0.0, initial_gear: int = 0, inpu
 
     template = fresh_work(model)  # each evaluation starts from a copy, as from a new work array
     rotation = np.zeros(9)
+    # the residual: rates that vanish in the steady state, then (holding) the intended acceleration, then
+    # (rolling) each wheel's free rolling ω R_e = u
+    # (in this order: the least-squares step's rounding depends on it)
+    balanced = [X_W, X_P, X_Q] + [X_ZU_DOT + i for i in range(4)]
+    transient = [X_TIRE_U + i for i in range(4)] + [X_TIRE_V + i for i in range(4)] if rolling else \
+        [X_U, X_V, X_R] if sloped else []  # at rest on a slope: the tires hold the car
+    n_res = len(balanced) + (1 if holding else 0) + len(transient) + (4 if rolling else 0)
+    at_hold = len(balanced)
+    at_transient = at_hold + (1 if holding else 0)
+    balanced, transient = np.array(balanced), np.array(transient, dtype=np.int64)
+    xd = np.zeros(N_STATE)
+    modes = np.zeros(4, dtype=np.int64)
 
     def residual(xx):
         _horizontal_velocity(xx, v0, direction, rotation)
         u = inputs(xx)
         _match_engine(model, xx, initial_gear, u)
-        xd, work = evaluate_rhs(model, xx, u, road=road, work=template.copy())
-        res = [xd[X_W], xd[X_P], xd[X_Q]] + [xd[X_ZU_DOT + i] for i in range(4)]
+        work = template.copy()
+        xd[:] = 0.0
+        rhs(0.0, xx, u, P, model.tire_model, model.tire_p, model.tables, road, modes, work, xd)
+        res = np.empty(n_res)
+        res[:at_hold] = xd[balanced]
         if holding:
-            res += [xd[X_U] - hold_acceleration]
+            res[at_hold] = xd[X_U] - hold_acceleration
+        res[at_transient:at_transient + len(transient)] = xd[transient]
         if rolling:
-            res += [xd[X_TIRE_U + i] for i in range(4)] + [xd[X_TIRE_V + i] for i in range(4)]
-            res += [xd[X_OMEGA + i] * work[W_RE + i] - xd[X_U] for i in range(4)]
-        elif sloped:
-            res += [xd[X_U], xd[X_V], xd[X_R]]  # at rest: the tires hold the car on the slope
-        return np.array(res)
+            res[n_res - 4:] = xd[X_OMEGA:X_OMEGA + 4] * work[W_RE:W_RE + 4] - xd[X_U]
+        return res
 
     best, best_norm = x.copy(), np.max(np.abs(residual(x)))
     for _ in range(iterations):

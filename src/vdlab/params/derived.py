@@ -194,10 +194,9 @@ def tire_values(vehicle, wheel: str) -> dict:
     values = {"unloaded_radius": tire.unloaded_radius, "loaded_radius": tire.loaded_radius,
               "vertical_stiffness": tire.vertical_stiffness}
     if tire.model == "mf" and any(v is None for v in values.values()):
-        from vdlab.io.tir import read_tir
-        from vdlab.model.tires.mf61 import mf_nominal
+        from vdlab.tires import tir_nominal
 
-        nominal = mf_nominal(read_tir(vehicle.tir_path(wheel)))
+        nominal = tir_nominal(vehicle.tir_path(wheel))
         r0 = values["unloaded_radius"] or nominal["UNLOADED_RADIUS"]
         kz = values["vertical_stiffness"] or nominal["VERTICAL_STIFFNESS"]
         values["unloaded_radius"] = r0

@@ -544,7 +544,8 @@ def simulate_arrays(model, x0, inputs, input_dt, dt, duration, output_rate, stop
         if progress is not None:
             progress(rd[RD_TIME], duration)
     reason, t_stop = run_stop(code, rd, driver, model, x0, inputs, dt, road)
-    return out[:row].copy(), reason, t_stop
+    # a run to its end fills every row: no copy (a copy of a long run's rows is a second array of its size)
+    return (out if row == n_rows else out[:row].copy()), reason, t_stop
 
 
 def start_run_data(driver) -> np.ndarray:

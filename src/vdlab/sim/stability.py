@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from vdlab.cache import remembered
 from vdlab.errors import Problem
 from vdlab.model.derivatives import W_DT, W_OMEGA_EPS, new_work, rhs
 from vdlab.model.state import (N_STATE, X_ENGINE_SPEED, X_OMEGA, X_P, X_PITCH, X_Q, X_R, X_ROLL, X_TIRE_U,
@@ -251,6 +252,14 @@ def _declared() -> dict:
 def typical_range_warnings(vehicle) -> list[str]:
     """One warning per parameter far outside the typical range its declaration gives (a drag coefficient of
     320, a spring of 3 N/m): valid input, but not a road vehicle, so its results say little."""
+    # found once per vehicle content: every run of a vehicle ends with them, and they walk all its parameters
+    return list(remembered(_TYPICAL_WARNINGS, vehicle.fingerprint, lambda: _typical_range_warnings(vehicle), 32))
+
+
+_TYPICAL_WARNINGS: dict = {}
+
+
+def _typical_range_warnings(vehicle) -> tuple[str, ...]:
     declared = _declared()
     out = []
     for path, value in vehicle.flat().items():
@@ -266,4 +275,4 @@ def typical_range_warnings(vehicle) -> list[str]:
         if not lo - span <= value <= hi + span:
             unit = f" {info.unit}" if info.unit and info.unit != "1" else ""
             out.append(f"{path} = {value:g}{unit} is far outside its typical range {lo:g} to {hi:g}{unit}")
-    return out
+    return tuple(out)
