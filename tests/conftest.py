@@ -94,3 +94,33 @@ def model(car):
     from vdlab.model.pack import pack_vehicle
 
     return pack_vehicle(car)
+
+
+# A run stored before a change that leaves its model alone must come back the same. The same IEEE operations in the
+# same order give the same floats (vdlab.jit: no fastmath), so the comparison is exact (0 ulp), except through
+# the Pacejka '89 tire: its kernel computes with its own atan, sin, exp and tan since the stored runs were made
+# (vdlab.model.tires.elementary, within 2 ulp of the C library's, so that the four tires run in one vector), and
+# round-off then grows to at most 3e-13 of a channel's peak over them. 1e-11 of the peak still sees any change of
+# the model: a feature that should be off and acts moves its channels by orders of magnitude more.
+P89_ROUND_OFF = 1e-11
+
+
+@pytest.fixture
+def assert_reproduces():
+    """``check(vehicle, actual, reference, names)``: the rows ``actual`` equal the stored ``reference`` (both
+    [rows, channels], ``names`` the channels), exactly, or to round-off for a vehicle on Pacejka '89 tires."""
+    import numpy as np
+
+    def check(vehicle, actual, reference, names):
+        tire = vehicle.data.tire
+        if all(tire.corner(w).model != "pacejka89" for w in ("fl", "fr", "rl", "rr")):
+            np.testing.assert_array_max_ulp(actual, reference, maxulp=0)
+            return
+        peak = np.abs(reference).max(axis=0)
+        excess = np.abs(actual - reference).max(axis=0) - P89_ROUND_OFF * peak
+        worst = int(np.argmax(excess))
+        assert excess[worst] <= 0.0, (f"{names[worst]} differs from the stored run by "
+                                      f"{np.abs(actual - reference).max(axis=0)[worst]:.3g}, more than "
+                                      f"{P89_ROUND_OFF:g} of its peak {peak[worst]:.3g}")
+
+    return check

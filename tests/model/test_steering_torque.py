@@ -202,7 +202,7 @@ def test_steering_by_torque_returns_to_centre_and_agrees_with_steering_by_angle(
 
 
 @pytest.mark.parametrize("name", ["compact_hatchback", "compact_electric"])
-def test_features_off_reproduce_the_runs_from_before_the_steering_system(name):
+def test_features_off_reproduce_the_runs_from_before_the_steering_system(name, assert_reproduces):
     reference = DATA / f"steering_reference_{name}.csv"
     names = reference.read_text().split("\n", 1)[0].split(",")
     ref = np.loadtxt(reference, delimiter=",", skiprows=1)  # decimal to float64: correctly rounded, exact here
@@ -210,8 +210,9 @@ def test_features_off_reproduce_the_runs_from_before_the_steering_system(name):
     car = vdlab.load_vehicle(name).with_changes(kc_off())
     df = vdlab.simulate(car, "step_steer", duration=1.5, output_rate=10.0).df
     assert np.array_equal(df.index.to_numpy(), ref[:, 0])
-    # the same IEEE operations in the same order (vdlab.jit: no fastmath): 0 ulp, on every old channel
-    np.testing.assert_array_max_ulp(df[names[1:]].to_numpy(), ref[:, 1:], maxulp=0)
+    # on every old channel the same floats, or the same to round-off through Pacejka '89 tires
+    # (conftest.assert_reproduces)
+    assert_reproduces(car, df[names[1:]].to_numpy(), ref[:, 1:], names[1:])
     assert set(STEER_CHANNELS) <= set(df.columns) - set(names)  # the steering system's channels are new
     assert (df["steering_wheel_torque"].abs() > 1.0).any()  # the torque is an output even without geometry
 

@@ -10,7 +10,9 @@ peak) and its own inputs, spanning zero and negative loads, locked and
 spinning wheels, reversing, camber and a frictionless road, and each lane
 must equal, bit for bit, the same tire and inputs evaluated alone (all four
 lanes holding them). That the lanes really run as packed vector instructions
-is checked by ``benchmarks/bench_tire_mf.py``.
+is checked by ``benchmarks/bench_tire_mf.py``. Four Pacejka '89 tires go
+through their own lane kernel (``pacejka89_forces_lanes_xy``) under the same
+rule.
 """
 
 from __future__ import annotations
@@ -109,3 +111,64 @@ def test_load_tire_lanes_puts_wheel_w_in_lane_w(four_tires):
     lanes = np.zeros(LANE_SIZE)
     load_tire_lanes(four_tires, lanes)
     np.testing.assert_array_equal(lanes[:TIRE_NPAR * LANES].reshape(TIRE_NPAR, LANES).T, four_tires)
+
+
+@pytest.fixture(scope="module")
+def four_p89_tires():
+    """(4, TIRE_NPAR): four different Pacejka '89 tires: the 1987 set, a grippier and stiffer one, one with a
+    strong camber shift and curvature, one without vertical stiffness (a rigid radius)."""
+    from vdlab.model.tires.pacejka89 import A_1987, B_1987, C_1987
+
+    a2, b2 = list(A_1987), list(B_1987)
+    a2[2] *= 1.3  # peak
+    b2[4] *= 1.5  # slip stiffness
+    a3, c3 = list(A_1987), list(C_1987)
+    a3[9], a3[11], a3[6] = 0.3, 40.0, -0.2  # camber shift, camber thrust, curvature
+    c3[9] = 0.2
+    rows = [tires.pacejka89().p, tires.pacejka89(a=a2, b=b2, unloaded_radius=0.33).p,
+            tires.pacejka89(a=a3, c=c3).p, tires.pacejka89(vertical_stiffness=2.0e5).p]
+    rows = [np.array(r) for r in rows]
+    from vdlab.model.tires.pacejka89 import P89_KZ
+
+    rows[3][P89_KZ] = 0.0  # a rigid tire: the radius R0 at any load
+    return _read_only(rows)
+
+
+def test_four_pacejka89_tires_in_one_vector_equal_each_tire_alone_bit_for_bit(four_p89_tires, tire_grid):
+    """The vehicle's dispatch sends four Pacejka '89 tires through the lane kernel: every lane's ``XY_OUTPUTS``
+    equal ``tire_forces`` of that tire alone (the one-tire kernel, also branch-free), bit for bit, over the wide
+    grid (no load, negative loads, zero slip, reversing, a frictionless road)."""
+    from vdlab.model.tires.common import TIRE_PACEJKA89
+
+    model = _read_only(np.full(LANES, TIRE_PACEJKA89, dtype=np.int64))
+    args = tire_grid(1200, seed=17)
+    lanes = np.zeros(LANE_SIZE)
+    load_tire_lanes(four_p89_tires, lanes)
+    scratch = np.zeros(TIRE_NOUT)
+    cols = list(XY_OUTPUTS)
+    for i in range(300):
+        for w in range(LANES):
+            _fill(lanes, w, _inputs(args, i, w))
+        tire_forces_lanes_xy(model, four_p89_tires, lanes, scratch)
+        for w in range(LANES):
+            want = tire_point(TIRE_PACEJKA89, four_p89_tires[w], *_inputs(args, i, w))
+            got = lanes[LANE_OUT * LANES + w::LANES][cols]
+            np.testing.assert_array_equal(got, want[cols])
+            assert np.isfinite(got).all()
+
+
+def test_a_nan_slip_stays_nan_in_the_pacejka89_lanes(four_p89_tires):
+    """A NaN input gives NaN forces (the run loop's finite check stops the run), not the zero-slip residual that
+    the branch-free kernel selects for a slip below 1e-12."""
+    from vdlab.model.tires.common import OUT_FX, OUT_FY, TIRE_PACEJKA89
+
+    model = _read_only(np.full(LANES, TIRE_PACEJKA89, dtype=np.int64))
+    lanes = np.zeros(LANE_SIZE)
+    load_tire_lanes(four_p89_tires, lanes)
+    for w in range(LANES):
+        _fill(lanes, w, [3000.0, 0.01, 0.02, 0.0, 20.0, 60.0, 2.0e5, 1.0])
+    lanes[LANE_KAPPA * LANES + 1] = np.nan
+    tire_forces_lanes_xy(model, four_p89_tires, lanes, np.zeros(TIRE_NOUT))
+    out = lanes[LANE_OUT * LANES:].reshape(TIRE_NOUT, LANES).T
+    assert np.isnan(out[1, [OUT_FX, OUT_FY]]).all()
+    assert np.isfinite(out[[0, 2, 3]][:, [OUT_FX, OUT_FY]]).all()

@@ -10,7 +10,9 @@ through a lane block (``common.LANES``; coefficients loaded once per run by
 slip speed, mux and muy for the low-speed damping and Mx for the moment on the
 body), equal bit for bit to ``tire_forces``: the Magic Formula tires in one
 vector evaluation (with their slip stiffnesses, trail and residual moment),
-the others tire by tire through their forces-only kernels. The relaxation
+four Pacejka '89 tires in one vector evaluation too, and the others (and
+Pacejka '89 tires beside another model) tire by tire through their
+forces-only kernels. The relaxation
 lengths at the static load come from ``tire_forces`` once, when the vehicle is
 packed.
 
@@ -30,7 +32,7 @@ from vdlab.model.tires.common import (
     coefficients, load_lane,
 )
 from vdlab.model.tires.dugoff import dugoff_forces, dugoff_forces_xy
-from vdlab.model.tires.pacejka89 import pacejka89_forces, pacejka89_forces_xy
+from vdlab.model.tires.pacejka89 import pacejka89_forces, pacejka89_forces_lanes_xy, pacejka89_forces_xy
 
 __all__ = ["tire_forces", "tire_point", "tire_forces_lanes_xy", "load_tire_lanes", "tire_evaluate", "XY_OUTPUTS"]
 
@@ -98,13 +100,19 @@ def tire_forces_lanes_xy(tire_model, tire_p, lanes, out):
 
     The Magic Formula wheels come from one vector evaluation of the four lanes
     (:func:`vdlab.model.tires.mf61.mf_forces_lanes_xy`, the coefficients
-    loaded by :func:`load_tire_lanes`); the lanes of any other model are then
-    overwritten wheel by wheel, with ``out`` (float64[TIRE_NOUT]) as scratch.
-    Equal bit for bit to ``tire_forces`` on ``XY_OUTPUTS``.
+    loaded by :func:`load_tire_lanes`), and so do four Pacejka '89 wheels
+    (:func:`vdlab.model.tires.pacejka89.pacejka89_forces_lanes_xy`); the lanes of
+    any other model are then overwritten wheel by wheel, with ``out``
+    (float64[TIRE_NOUT]) as scratch. Equal bit for bit to ``tire_forces`` on
+    ``XY_OUTPUTS``.
     """
     if tire_model[0] == TIRE_MF or tire_model[1] == TIRE_MF or tire_model[2] == TIRE_MF \
             or tire_model[3] == TIRE_MF:
         mf_forces_lanes_xy(lanes)  # the lanes of other models hold what their coefficients make of it
+    elif tire_model[0] == TIRE_PACEJKA89 and tire_model[1] == TIRE_PACEJKA89 and tire_model[2] == TIRE_PACEJKA89 \
+            and tire_model[3] == TIRE_PACEJKA89:
+        pacejka89_forces_lanes_xy(lanes)
+        return
     for w in range(LANES):
         model_id = tire_model[w]
         if model_id == TIRE_MF:

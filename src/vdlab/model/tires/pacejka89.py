@@ -55,8 +55,16 @@ import math
 import numpy as np
 
 from vdlab.jit import jit
+from vdlab.model.tires import elementary as em
 from vdlab.model.tires.common import (
-    approximate_rolling_radius,
+    LANE_ALPHA,
+    LANE_FZ,
+    LANE_GAMMA,
+    LANE_KAPPA,
+    LANE_MU,
+    LANE_OUT,
+    LANE_VX,
+    LANES,
     OUT_FX,
     OUT_FY,
     OUT_KXK,
@@ -69,8 +77,8 @@ from vdlab.model.tires.common import (
     OUT_SIGMA_Y,
     OUT_TRAIL,
     RESIDUAL_FADE_SPEED,
+    TIRE_NOUT,
     TIRE_NPAR,
-    residual_fade,
 )
 
 __all__ = [
@@ -80,6 +88,7 @@ __all__ = [
     "pack_pacejka89",
     "pacejka89_forces",
     "pacejka89_forces_xy",
+    "pacejka89_forces_lanes_xy",
     "magic_formula",
 ]
 
@@ -121,55 +130,15 @@ def pack_pacejka89(a, b, c, unloaded_radius, vertical_stiffness,
     return p
 
 
-@jit
+_inline = jit(forceinline=True)
+
+
+@_inline
 def magic_formula(x, b, c, d, e, sh, sv):
     """Y = D sin(C atan(B Phi)) + Sv, Phi = (1-E)(x+Sh) + (E/B) atan(B(x+Sh)) (SAE 870421 Eq. 1)."""
     xs = x + sh
-    phi = (1.0 - e) * xs + (e / b) * math.atan(b * xs)  # SAE 870421 Eq. 2
-    return d * math.sin(c * math.atan(b * phi)) + sv
-
-
-@jit
-def _lateral_coeffs(p, fzk, gd, mu):
-    """(BCD, B, C, D, E) of Fy (SAE convention) at load fzk [kN], camber gd [deg]."""
-    a = P89_A
-    c = p[a]
-    d = mu * (p[a + 1] * fzk * fzk + p[a + 2] * fzk)  # peak factor, SAE 870421
-    bcd = p[a + 3] * math.sin(p[a + 4] * math.atan(p[a + 5] * fzk))  # cornering stiffness
-    bcd *= 1.0 - p[a + 12] * abs(gd)  # camber reduction of stiffness, SAE 870421
-    e = p[a + 6] * fzk * fzk + p[a + 7] * fzk + p[a + 8]  # curvature factor
-    return bcd, bcd / (c * d), c, d, e
-
-
-@jit
-def _fy0(p, fzk, ad, gd, b, c, d, e):
-    """Pure lateral force, SAE sign [N], from the coefficients B, C, D, E."""
-    a = P89_A
-    sh = p[a + 9] * gd  # camber horizontal shift, SAE 870421
-    sv = (p[a + 10] * fzk * fzk + p[a + 11] * fzk) * gd  # camber vertical shift
-    return magic_formula(ad, b, c, d, e, sh, sv)
-
-
-@jit
-def _aligning_coeffs(p, fzk, gd, mu):
-    """(BCD at zero camber, BCD, C, D, E, Sh, Sv) of Mz (SAE convention) at load fzk [kN], camber gd [deg]."""
-    k = P89_C
-    c = p[k]
-    d = mu * (p[k + 1] * fzk * fzk + p[k + 2] * fzk)  # peak factor
-    bcd0 = (p[k + 3] * fzk * fzk + p[k + 4] * fzk) * math.exp(-p[k + 5] * fzk)  # stiffness
-    bcd = bcd0 * (1.0 - p[k + 12] * abs(gd))  # camber reduction of stiffness
-    e = (p[k + 6] * fzk * fzk + p[k + 7] * fzk + p[k + 8]) / (1.0 - p[k + 13] * abs(gd))
-    sh = p[k + 9] * gd  # camber horizontal shift
-    sv = (p[k + 10] * fzk * fzk + p[k + 11] * fzk) * gd  # camber vertical shift
-    return bcd0, bcd, c, d, e, sh, sv
-
-
-@jit
-def _mz0(ad, bcd, c, d, e, sh, sv):
-    """Pure aligning moment, SAE sign [N m], from the coefficients of :func:`_aligning_coeffs`."""
-    if d == 0.0:
-        return sv
-    return magic_formula(ad, bcd / (c * d), c, d, e, sh, sv)
+    phi = (1.0 - e) * xs + (e / b) * em.atan(b * xs)  # SAE 870421 Eq. 2
+    return d * em.sin(c * em.atan(b * phi)) + sv
 
 
 @jit
@@ -178,78 +147,125 @@ def pacejka89_forces(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, o
 
     ``vx``, ``omega`` and ``pressure`` are not used by this model.
     """
-    _pacejka89_kernel(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, True)
+    _p89_forces(p, 0, 1, fz, kappa, alpha, gamma, vx, mu_road, out, 0, 1, True)
 
 
 @jit
 def pacejka89_forces_xy(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
     """:func:`pacejka89_forces` restricted to Fx, Fy, Mz, Mx (= 0), mux, muy and Re (equal bit for bit);
     the slip and cornering stiffnesses, the trail and the relaxation lengths are left at 0."""
-    _pacejka89_kernel(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, False)
+    _p89_forces(p, 0, 1, fz, kappa, alpha, gamma, vx, mu_road, out, 0, 1, False)
 
 
 @jit
-def _pacejka89_kernel(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out, full):
-    """Body of :func:`pacejka89_forces` (``full``) and :func:`pacejka89_forces_xy`."""
-    for i in range(out.shape[0]):
-        out[i] = 0.0
-    r0 = p[P89_R0]
-    kz = p[P89_KZ]
-    if full:
-        out[OUT_SIGMA_X] = p[P89_SIGMA_X]
-        out[OUT_SIGMA_Y] = p[P89_SIGMA_Y]
-    out[OUT_RE] = approximate_rolling_radius(r0, kz, fz)
+def pacejka89_forces_lanes_xy(lanes):
+    """:func:`pacejka89_forces_xy` of the four tires of a lane block at once (layout: ``common.LANES``), equal
+    bit for bit to the one-tire call: the same branch-free arithmetic, which the compiler runs for the four
+    lanes in one vector register (as :func:`vdlab.model.tires.mf61.mf_forces_lanes_xy`)."""
+    for w in range(LANES):
+        _p89_forces(lanes, w, LANES, lanes[LANE_FZ * LANES + w], lanes[LANE_KAPPA * LANES + w],
+                    lanes[LANE_ALPHA * LANES + w], lanes[LANE_GAMMA * LANES + w], lanes[LANE_VX * LANES + w],
+                    lanes[LANE_MU * LANES + w], lanes, LANE_OUT * LANES + w, LANES, False)
+
+
+@jit(inline="always")
+def _p89_forces(C, c0, cs, fz, kappa, alpha, gamma, vx, mu_road, O, o0, os, full):
+    """Body of :func:`pacejka89_forces` (``full``) and :func:`pacejka89_forces_xy`: coefficient k is
+    ``C[c0 + cs k]``, output k goes to ``O[o0 + os k]`` (a plain vector: cs = os = 1; a lane block: the
+    lane's offset and a stride of LANES).
+
+    Branch-free (selects only, the elementary functions of :mod:`vdlab.model.tires.elementary`) so that it
+    vectorizes across lanes: a tire without load or grip is computed like any other and its outputs replaced
+    by 0 at the end; the combined-slip forces are computed at zero slip too and the pure residuals selected.
+    """
+    def p(k):  # coefficient k of this tire
+        return C[c0 + cs * k]
+
+    # every coefficient read before the selects (a load inside a select stops the loop vectorizer)
+    r0, kz = p(P89_R0), p(P89_KZ)
+    sigma_x, sigma_y = p(P89_SIGMA_X), p(P89_SIGMA_Y)
+    a0, a1, a2, a3, a4, a5, a6 = p(P89_A), p(P89_A + 1), p(P89_A + 2), p(P89_A + 3), p(P89_A + 4), \
+        p(P89_A + 5), p(P89_A + 6)
+    a7, a8, a9, a10, a11, a12 = p(P89_A + 7), p(P89_A + 8), p(P89_A + 9), p(P89_A + 10), p(P89_A + 11), \
+        p(P89_A + 12)
+    b0, b1, b2, b3, b4, b5, b6, b7, b8 = p(P89_B), p(P89_B + 1), p(P89_B + 2), p(P89_B + 3), p(P89_B + 4), \
+        p(P89_B + 5), p(P89_B + 6), p(P89_B + 7), p(P89_B + 8)
+    k0, k1, k2, k3, k4, k5, k6 = p(P89_C), p(P89_C + 1), p(P89_C + 2), p(P89_C + 3), p(P89_C + 4), \
+        p(P89_C + 5), p(P89_C + 6)
+    k7, k8, k9, k10, k11, k12, k13 = p(P89_C + 7), p(P89_C + 8), p(P89_C + 9), p(P89_C + 10), p(P89_C + 11), \
+        p(P89_C + 12), p(P89_C + 13)
+    # effective rolling radius R0 - deflection/3 (common.approximate_rolling_radius), R0 without load or stiffness
+    re = r0 if (fz <= 0.0) | (kz <= 0.0) else r0 - fz / (3.0 * kz)
     fzk = fz * 1e-3  # kN inside, as in SAE 870421
-    dy_pos = p[P89_A + 1] * fzk * fzk + p[P89_A + 2] * fzk
-    dx_pos = p[P89_B + 1] * fzk * fzk + p[P89_B + 2] * fzk
-    if fz <= 0.0 or mu_road <= 0.0 or dy_pos <= 0.0 or dx_pos <= 0.0:
-        return
+    dy_pos = a1 * fzk * fzk + a2 * fzk
+    dx_pos = b1 * fzk * fzk + b2 * fzk
+    dead = (fz <= 0.0) | (mu_road <= 0.0) | (dy_pos <= 0.0) | (dx_pos <= 0.0)  # no force: outputs 0
+    agd = abs(gamma * _DEG)
     gd = gamma * _DEG
     # longitudinal coefficients (SAE 870421)
-    kb = P89_B
-    cx = p[kb]
+    cx = b0
     dx = mu_road * dx_pos
-    bcdx = (p[kb + 3] * fzk * fzk + p[kb + 4] * fzk) * math.exp(-p[kb + 5] * fzk)
+    bcdx = (b3 * fzk * fzk + b4 * fzk) * em.exp(-b5 * fzk)
     bx = bcdx / (cx * dx)
-    ex = p[kb + 6] * fzk * fzk + p[kb + 7] * fzk + p[kb + 8]
-    bcdy, by, cy, dy, ey = _lateral_coeffs(p, fzk, gd, mu_road)
+    ex = b6 * fzk * fzk + b7 * fzk + b8
+    # lateral coefficients (SAE 870421)
+    cy = a0
+    dy = mu_road * (a1 * fzk * fzk + a2 * fzk)  # peak factor
+    bcdy = a3 * em.sin(a4 * em.atan(a5 * fzk))  # cornering stiffness
+    bcdy *= 1.0 - a12 * agd  # camber reduction of stiffness
+    ey = a6 * fzk * fzk + a7 * fzk + a8  # curvature factor
+    by = bcdy / (cy * dy)
     kx = bcdx * 100.0  # slip stiffness [N per unit slip] (N per % * 100)
     ky = bcdy * _DEG  # cornering stiffness [N/rad]
     sx = kappa * kx / dx  # normalised slips (Pacejka & Sharp 1991)
-    sy = math.tan(alpha) * ky / dy
-    rho = math.sqrt(sx * sx + sy * sy)
-    bcdz, bcdm, cz, dz, ez, shz, svz = _aligning_coeffs(p, fzk, gd, mu_road)  # one exp for Mz and the trail
+    sy = em.tan(alpha) * ky / dy
+    rho = em.sqrt(sx * sx + sy * sy)
+    # aligning-moment coefficients (one exp for Mz and the trail)
+    cz = k0
+    dz = mu_road * (k1 * fzk * fzk + k2 * fzk)  # peak factor
+    bcdz = (k3 * fzk * fzk + k4 * fzk) * em.exp(-k5 * fzk)  # stiffness at zero camber
+    bcdm = bcdz * (1.0 - k12 * agd)  # camber reduction of stiffness
+    ez = (k6 * fzk * fzk + k7 * fzk + k8) / (1.0 - k13 * agd)
+    bz = bcdm / (cz * dz)
     # the camber shifts fade out at standstill (a parked tire has no camber thrust; common.residual_fade)
-    fade = residual_fade(abs(vx), RESIDUAL_FADE_SPEED)
+    avx = abs(vx)
+    fade = 1.0 if avx >= RESIDUAL_FADE_SPEED else 0.5 - 0.5 * em.cos(math.pi * avx / RESIDUAL_FADE_SPEED)
     gds = gd * fade  # camber of the shifts Sh, Sv of Fy
-    shz *= fade
-    svz *= fade
-    fy_res = _fy0(p, fzk, 0.0, gds, by, cy, dy, ey)  # camber force at zero slip
-    mz_res = _mz0(0.0, bcdm, cz, dz, ez, shz, svz)
-    if rho <= 1e-12:
-        fx = 0.0
-        fy = fy_res
-        mz = mz_res
-    else:
-        wx = abs(sx) / rho
-        wy = abs(sy) / rho
-        k_eq = math.copysign(rho * dx / kx, sx) * 100.0  # equivalent slip [%]
-        a_eq = math.copysign(math.atan(rho * dy / ky), sy) * _DEG  # [deg]
-        fx = wx * magic_formula(k_eq, bx, cx, dx, ex, 0.0, 0.0)
-        ell = math.sqrt(max(0.0, 1.0 - (fx / dx) ** 2))  # friction ellipse on the residual
-        fy = wy * (_fy0(p, fzk, a_eq, gds, by, cy, dy, ey) - fy_res) + fy_res * ell
-        mz = wy * (_mz0(a_eq, bcdm, cz, dz, ez, shz, svz) - mz_res) + mz_res * ell
-    out[OUT_FX] = fx
-    out[OUT_FY] = -fy  # SAE -> ISO-W
-    out[OUT_MZ] = -mz  # SAE -> ISO-W
-    out[OUT_MUX] = dx / fz
-    out[OUT_MUY] = dy / fz
-    if not full:
-        return
-    out[OUT_KXK] = kx
-    out[OUT_KYA] = -ky  # ISO sign
-    # pneumatic trail t = -Mz/Fy; at small slip the ratio of slopes (bcdz: Mz stiffness at zero camber)
-    if abs(fy) > 1e-3 * fz:
-        out[OUT_TRAIL] = -mz / fy
-    else:
-        out[OUT_TRAIL] = -bcdz / bcdy
+    shy = a9 * gds  # camber horizontal shift, SAE 870421
+    svy = (a10 * fzk * fzk + a11 * fzk) * gds  # camber vertical shift
+    shz = k9 * gd * fade
+    svz = (k10 * fzk * fzk + k11 * fzk) * gd * fade
+    no_mz = dz == 0.0  # no aligning moment but its camber shift
+    fy_res = magic_formula(0.0, by, cy, dy, ey, shy, svy)  # camber force at zero slip
+    mz_res = svz if no_mz else magic_formula(0.0, bz, cz, dz, ez, shz, svz)
+    # combined slip at the equivalent slips (computed at any slip, used above 1e-12)
+    slipping = not (rho <= 1e-12)  # (a NaN slip stays NaN, for the run loop's finite check)
+    rs = rho if slipping else 1.0
+    wx = abs(sx) / rs
+    wy = abs(sy) / rs
+    k_eq = math.copysign(rs * dx / kx, sx) * 100.0  # equivalent slip [%]
+    a_eq = math.copysign(em.atan(rs * dy / ky), sy) * _DEG  # [deg]
+    fx_c = wx * magic_formula(k_eq, bx, cx, dx, ex, 0.0, 0.0)
+    ell = em.sqrt(em.fmax(0.0, 1.0 - em.sq(fx_c / dx)))  # friction ellipse on the residual
+    fy_c = wy * (magic_formula(a_eq, by, cy, dy, ey, shy, svy) - fy_res) + fy_res * ell
+    mz_eq = svz if no_mz else magic_formula(a_eq, bz, cz, dz, ez, shz, svz)
+    mz_c = wy * (mz_eq - mz_res) + mz_res * ell
+    fx = fx_c if slipping else 0.0
+    fy = fy_c if slipping else fy_res
+    mz = mz_c if slipping else mz_res
+    for k in range(TIRE_NOUT):
+        O[o0 + os * k] = 0.0
+    O[o0 + os * OUT_RE] = re
+    O[o0 + os * OUT_FX] = 0.0 if dead else fx
+    O[o0 + os * OUT_FY] = 0.0 if dead else -fy  # SAE -> ISO-W
+    O[o0 + os * OUT_MZ] = 0.0 if dead else -mz  # SAE -> ISO-W
+    O[o0 + os * OUT_MUX] = 0.0 if dead else dx / fz
+    O[o0 + os * OUT_MUY] = 0.0 if dead else dy / fz
+    if full:
+        O[o0 + os * OUT_SIGMA_X] = sigma_x
+        O[o0 + os * OUT_SIGMA_Y] = sigma_y
+        O[o0 + os * OUT_KXK] = 0.0 if dead else kx
+        O[o0 + os * OUT_KYA] = 0.0 if dead else -ky  # ISO sign
+        # pneumatic trail t = -Mz/Fy; at small slip the ratio of slopes (bcdz: Mz stiffness at zero camber)
+        trail = -mz / fy if abs(fy) > 1e-3 * fz else -bcdz / bcdy
+        O[o0 + os * OUT_TRAIL] = 0.0 if dead else trail
