@@ -5,8 +5,9 @@ every iteration (so nothing is hoisted); the loop is compiled and warmed up
 before timing. Two columns: the one-point kernel ``tire_forces`` (every
 output) called tire by tire, and the vehicle loop's call
 ``tire_forces_lanes_xy`` (the forces it reads), which takes the four tires at
-once from the lane block (for four Magic Formula tires one vector evaluation;
-a one-point Magic Formula call runs that lane kernel too, for one point).
+once from the lane block (for four Magic Formula tires one vector evaluation,
+and for four Pacejka '89 tires too; a one-point Magic Formula call runs that
+lane kernel too, for one point).
 Best of five timings of each. Run:
 ``.venv/bin/python benchmarks/bench_tires.py``.
 """
