@@ -93,18 +93,25 @@ def test_vehicle_dispatch_mixed_models_go_tire_by_tire_with_the_same_numbers(fou
     tire_p[2] = np.array(dug.p)
     tire_p = _read_only(tire_p)
     model = _read_only(np.array([TIRE_MF, TIRE_MF, TIRE_DUGOFF, TIRE_MF], dtype=np.int64))
-    args = tire_grid(400, seed=5)
+    _check_dispatch_equals_each_tire_alone(model, tire_p, tire_grid(400, seed=5), 100)
+
+
+def _check_dispatch_equals_each_tire_alone(model, tire_p, args, points):
+    """``points`` rounds of the vehicle's dispatch over ``args``: every lane's ``XY_OUTPUTS`` equal
+    ``tire_forces`` of that tire alone, bit for bit, and finite."""
     lanes = np.zeros(LANE_SIZE)
     load_tire_lanes(tire_p, lanes)
     scratch = np.zeros(TIRE_NOUT)
     cols = list(XY_OUTPUTS)
-    for i in range(100):
+    for i in range(points):
         for w in range(LANES):
             _fill(lanes, w, _inputs(args, i, w))
         tire_forces_lanes_xy(model, tire_p, lanes, scratch)
         for w in range(LANES):
             want = tire_point(model[w], tire_p[w], *_inputs(args, i, w))
-            np.testing.assert_array_equal(lanes[LANE_OUT * LANES + w::LANES][cols], want[cols])
+            got = lanes[LANE_OUT * LANES + w::LANES][cols]
+            np.testing.assert_array_equal(got, want[cols])
+            assert np.isfinite(got).all()
 
 
 def test_load_tire_lanes_puts_wheel_w_in_lane_w(four_tires):
@@ -141,20 +148,7 @@ def test_four_pacejka89_tires_in_one_vector_equal_each_tire_alone_bit_for_bit(fo
     from vdlab.model.tires.common import TIRE_PACEJKA89
 
     model = _read_only(np.full(LANES, TIRE_PACEJKA89, dtype=np.int64))
-    args = tire_grid(1200, seed=17)
-    lanes = np.zeros(LANE_SIZE)
-    load_tire_lanes(four_p89_tires, lanes)
-    scratch = np.zeros(TIRE_NOUT)
-    cols = list(XY_OUTPUTS)
-    for i in range(300):
-        for w in range(LANES):
-            _fill(lanes, w, _inputs(args, i, w))
-        tire_forces_lanes_xy(model, four_p89_tires, lanes, scratch)
-        for w in range(LANES):
-            want = tire_point(TIRE_PACEJKA89, four_p89_tires[w], *_inputs(args, i, w))
-            got = lanes[LANE_OUT * LANES + w::LANES][cols]
-            np.testing.assert_array_equal(got, want[cols])
-            assert np.isfinite(got).all()
+    _check_dispatch_equals_each_tire_alone(model, four_p89_tires, tire_grid(1200, seed=17), 300)
 
 
 def test_a_nan_slip_stays_nan_in_the_pacejka89_lanes(four_p89_tires):
