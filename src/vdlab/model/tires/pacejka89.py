@@ -145,7 +145,7 @@ def magic_formula(x, b, c, d, e, sh, sv):
 def pacejka89_forces(p, fz, kappa, alpha, gamma, vx, omega, pressure, mu_road, out):
     """Pacejka '89 forces into ``out`` (common kernel contract, SI, ISO-W signs).
 
-    ``vx``, ``omega`` and ``pressure`` are not used by this model.
+    ``omega`` and ``pressure`` are not used by this model; ``vx`` only fades the camber shifts at standstill.
     """
     _p89_forces(p, 0, 1, fz, kappa, alpha, gamma, vx, mu_road, out, 0, 1, True)
 
