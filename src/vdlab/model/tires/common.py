@@ -113,13 +113,12 @@ def lane_output(lanes, w, k):
     return lanes[(LANE_OUT + k) * LANES + w]
 
 
-@jit
+@jit(forceinline=True)
 def approximate_rolling_radius(r0, kz, fz):
     """Effective rolling radius Re = R0 - deflection/3 [m] (Pacejka TVD §9.2), for the models
-    without a radius formula of their own; R0 without load or without a vertical stiffness."""
-    if fz <= 0.0 or kz <= 0.0:
-        return r0
-    return r0 - fz / (3.0 * kz)
+    without a radius formula of their own; R0 without load or without a vertical stiffness.
+    A select, inlined, so that a lane kernel calling it still vectorizes."""
+    return r0 if (fz <= 0.0) | (kz <= 0.0) else r0 - fz / (3.0 * kz)
 
 
 RESIDUAL_FADE_SPEED = 1.0  # m/s: below it the residual (camber) forces of the models without VXLOW fade out

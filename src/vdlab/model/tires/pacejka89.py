@@ -65,6 +65,7 @@ from vdlab.model.tires.common import (
     LANE_OUT,
     LANE_VX,
     LANES,
+    approximate_rolling_radius,
     OUT_FX,
     OUT_FY,
     OUT_KXK,
@@ -194,14 +195,13 @@ def _p89_forces(C, c0, cs, fz, kappa, alpha, gamma, vx, mu_road, O, o0, os, full
         p(P89_C + 5), p(P89_C + 6)
     k7, k8, k9, k10, k11, k12, k13 = p(P89_C + 7), p(P89_C + 8), p(P89_C + 9), p(P89_C + 10), p(P89_C + 11), \
         p(P89_C + 12), p(P89_C + 13)
-    # effective rolling radius R0 - deflection/3 (common.approximate_rolling_radius), R0 without load or stiffness
-    re = r0 if (fz <= 0.0) | (kz <= 0.0) else r0 - fz / (3.0 * kz)
+    re = approximate_rolling_radius(r0, kz, fz)
     fzk = fz * 1e-3  # kN inside, as in SAE 870421
     dy_pos = a1 * fzk * fzk + a2 * fzk
     dx_pos = b1 * fzk * fzk + b2 * fzk
     dead = (fz <= 0.0) | (mu_road <= 0.0) | (dy_pos <= 0.0) | (dx_pos <= 0.0)  # no force: outputs 0
-    agd = abs(gamma * _DEG)
     gd = gamma * _DEG
+    agd = abs(gd)
     # longitudinal coefficients (SAE 870421)
     cx = b0
     dx = mu_road * dx_pos
