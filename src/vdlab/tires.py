@@ -191,7 +191,7 @@ def load_tir(path) -> TireModel:
     path = Path(path)
     if not path.is_file():
         raise InputError([Problem("tir_file", f"no such file: {str(path)!r}", str(path))])
-    p, nom, side = _read_tir_cached(str(path.resolve()), *_file_stamp(path))
+    p, nom, side = _read_tir_of(path)
     return TireModel(TIRE_MF, "mf", p.copy(), float(nom["UNLOADED_RADIUS"]),
                      float(nom["FNOMIN"]), float(nom["LONGVL"]),
                      float(nom.get("INFLPRES") or nom.get("NOMPRES") or 0.0), str(path), side)
@@ -206,12 +206,13 @@ def tir_nominal(path) -> dict:
         from vdlab.model.tires.mf61 import mf_nominal
 
         return mf_nominal(read_tir(path))
-    return dict(_read_tir_cached(str(path.resolve()), *_file_stamp(path))[1])
+    return dict(_read_tir_of(path)[1])
 
 
-def _file_stamp(path: Path) -> tuple[int, int]:
+def _read_tir_of(path: Path):
+    """:func:`_read_tir_cached` of the regular file ``path``, keyed by its resolved path and its stamp."""
     st = path.stat()
-    return st.st_mtime_ns, st.st_size
+    return _read_tir_cached(str(path.resolve()), st.st_mtime_ns, st.st_size)
 
 
 @functools.lru_cache(maxsize=64)

@@ -70,14 +70,18 @@ def fresh_work(model, dt=1e-3) -> np.ndarray:
     return work
 
 
-def evaluate_rhs(model, x, u_in, t=0.0, dt=1e-3, road=None, work=None):
+def evaluate_rhs(model, x, u_in, t=0.0, dt=1e-3, road=None, work=None, xdot=None):
     """The staged rhs at state x and inputs u_in, from Python: returns (xdot, work).
 
     ``road``: packed road tuple (default: the model's flat road); ``work``: a copy of :func:`fresh_work` of
-    this model and step to evaluate in (a series of evaluations makes the template once), default a new one.
+    this model and step to evaluate in (a series of evaluations makes the template once), default a new one;
+    ``xdot``: a float64[N_STATE] to write the rates into (zeroed first), default a new one.
     """
     work = fresh_work(model, dt) if work is None else work
-    xdot = np.zeros(N_STATE)
+    if xdot is None:
+        xdot = np.zeros(N_STATE)
+    else:
+        xdot[:] = 0.0
     mode = np.zeros(4, dtype=np.int64)
     rhs(t, np.asarray(x, dtype=float), np.asarray(u_in, dtype=float), model.P, model.tire_model, model.tire_p,
         model.tables, model.road if road is None else road, mode, work, xdot)
@@ -220,16 +224,13 @@ def initial_state(model, initial_speed: float = 0.0, initial_gear: int = 0, inpu
     at_hold = len(balanced)
     at_transient = at_hold + (1 if holding else 0)
     balanced, transient = np.array(balanced), np.array(transient, dtype=np.int64)
-    xd = np.zeros(N_STATE)
-    modes = np.zeros(4, dtype=np.int64)
+    rates = np.zeros(N_STATE)
 
     def residual(xx):
         _horizontal_velocity(xx, v0, direction, rotation)
         u = inputs(xx)
         _match_engine(model, xx, initial_gear, u)
-        work = template.copy()
-        xd[:] = 0.0
-        rhs(0.0, xx, u, P, model.tire_model, model.tire_p, model.tables, road, modes, work, xd)
+        xd, work = evaluate_rhs(model, xx, u, road=road, work=template.copy(), xdot=rates)
         res = np.empty(n_res)
         res[:at_hold] = xd[balanced]
         if holding:
