@@ -53,3 +53,44 @@ def test_kernels_count_references_only_where_they_allocate():
         return np.zeros(n).sum() + n
 
     assert allowed(3) == 3.0
+
+
+def _folder(base, name, age_days, now):
+    import os
+
+    folder = base / name
+    folder.mkdir()
+    (folder / "kernel.nbc").write_bytes(b"x" * 10)
+    os.utime(folder, (now - age_days * 86400, now - age_days * 86400))
+    return folder
+
+
+def test_stale_cache_folders_of_other_source_trees_are_removed(tmp_path):
+    import time
+
+    from vdlab.cache import prune_stale
+
+    now = time.time()
+    current = _folder(tmp_path, "numba-" + "a" * 16, 40, now)  # in use now, whatever its age
+    recent = _folder(tmp_path, "numba-" + "b" * 16, 1, now)  # another install used it yesterday
+    second = _folder(tmp_path, "numba-" + "c" * 16, 30, now)  # old, but one of the three most recently used
+    stale = [_folder(tmp_path, "numba-" + ch * 16, 31 + i, now) for i, ch in enumerate("def")]
+    foreign = _folder(tmp_path, "numba-not-ours", 90, now)  # a name vdlab does not make: never touched
+    removed = prune_stale(current, jit.CACHE_FOLDER_NAME)
+    assert sorted(removed) == sorted(stale)
+    assert all(not f.exists() for f in stale)
+    assert current.exists() and recent.exists() and second.exists() and foreign.exists()
+    assert time.time() - current.stat().st_mtime < 60  # marked as used
+    assert prune_stale(current, jit.CACHE_FOLDER_NAME) == []  # nothing more to remove
+
+
+def test_pruning_skips_what_it_cannot_read(tmp_path):
+    from vdlab.cache import prune_stale
+
+    assert prune_stale(tmp_path / "missing", jit.CACHE_FOLDER_NAME) == []  # no folder: nothing, no error
+
+
+def test_the_kernel_cache_folder_is_named_as_pruning_expects():
+    import re
+
+    assert re.fullmatch(jit.CACHE_FOLDER_NAME, jit.cache_dir().name)

@@ -14,7 +14,9 @@ named after a fingerprint of every source file the kernels can reach (the
 compiled layers and the modules whose constants they read, ``KERNEL_SOURCES``):
 any change there starts a fresh cache, while an edit of the app, the command
 line, the plots or the calculators keeps the compiled loop. It is under ``$NUMBA_CACHE_DIR`` when that is
-set, else under the user's cache folder (``~/.cache/vdlab``).
+set, else under the user's cache folder (``~/.cache/vdlab``). The folders of earlier source trees are
+removed once unused for two weeks (the three most recently used are kept: other installs may share the
+cache), so upgrades and edits do not fill the disk.
 
 Setting ``NUMBA_DISABLE_JIT=1`` runs the same functions as plain Python, for
 debugging and coverage.
@@ -27,7 +29,7 @@ from pathlib import Path
 
 import numba
 
-from vdlab.cache import PACKAGE, source_stamp, user_cache_dir
+from vdlab.cache import PACKAGE, prune_stale, source_stamp, user_cache_dir
 
 __all__ = ["jit", "cache_dir", "run_loop_cached"]
 
@@ -59,6 +61,9 @@ def run_loop_cached() -> bool:
         return False
 
 
+CACHE_FOLDER_NAME = r"numba-[0-9a-f]{16}"  # the folders cache_dir() names (the ones pruning may remove)
+
+
 def _use_cache_dir() -> None:
     try:
         folder = cache_dir()
@@ -66,6 +71,7 @@ def _use_cache_dir() -> None:
     except OSError:  # read-only home: fall back to numba's default (__pycache__)
         return
     numba.config.CACHE_DIR = str(folder)
+    prune_stale(folder, CACHE_FOLDER_NAME)  # the folders of earlier source trees, unused for two weeks
 
 
 _use_cache_dir()
