@@ -29,3 +29,33 @@ def test_at_1_ms_within_0_5_percent_of_rk4_at_0_1_ms(method):
     worst = error[lit] / peak[lit]
     names = np.array(CHANNEL_NAMES)[lit]
     assert worst.max() < RULE, dict(zip(names[worst >= RULE], worst[worst >= RULE]))
+
+
+def test_every_stage_reads_a_sampled_input_not_an_interpolated_one():
+    from vdlab.sim.integrators import MULTISTEP, TABLEAUS, input_step
+
+    for name, tab in TABLEAUS.items():
+        dt = 1e-3
+        for c in tab.c:  # each stage time t + c dt falls on a sample of the table
+            k = c * dt / input_step(name, dt)
+            assert abs(k - round(k)) < 1e-9, (name, c)
+    assert all(input_step(name, 1e-3) == 1e-3 for name in MULTISTEP)  # AB3: stages at the step points only
+
+
+def test_rk4_keeps_its_order_under_a_sine_input():
+    # The linear single-track model at constant speed is a smooth linear system driven by the steering-wheel
+    # sine, so RK4's error falls 16-fold when its step halves (Hairer, Nørsett & Wanner I, §II.3). With the
+    # input linearly interpolated between step samples, the half-step stages would read it with an O(dt²)
+    # error (dt²/8 of its second derivative) and the observed order would be about 2.
+    man = vdlab.maneuvers.get("sine_steer_80").with_changes(
+        steering_wheel=vdlab.maneuvers.Sine(amplitude=0.4, frequency=2.0), duration=2.0)
+
+    def run(dt):
+        return vdlab.simulate_model("linear_single_track", "compact_hatchback", man, dt=dt, output_rate=25.0,
+                                    hold_speed=True)
+
+    ref, coarse, fine = run(1e-3), run(8e-3), run(4e-3)
+    errors = [max(np.abs(res[name] - ref[name]).max() / np.abs(ref[name]).max() for name in ("yaw_rate", "ay"))
+              for res in (coarse, fine)]
+    observed = np.log2(errors[0] / errors[1])
+    assert observed > 3.5, (errors, observed)

@@ -446,7 +446,10 @@ class ClosedLoop:
                                 np.vstack((prof.at, prof.speed, prof.acceleration)), control, gs, hint)
         position = (float(np.interp(s0, path.s, path.x)), float(np.interp(s0, path.s, path.y)),
                     float(np.interp(s0, path.s, path.heading)))
-        table, input_dt = to_inputs(self._open_loop(g0 if g0 is not None else 1), duration, dt)
+        from vdlab.sim.integrators import input_step  # a sample at every stage time of the method
+
+        table, input_dt = to_inputs(self._open_loop(g0 if g0 is not None else 1), duration,
+                                    input_step(ex["method"], dt))
         u0 = table[:, 0].copy()
         if control[0, layout.IN_STEERING_WHEEL] > 0:
             # steady-state steering of the linear single-track model on the start curvature (Wong §5.1)

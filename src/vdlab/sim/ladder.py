@@ -107,7 +107,9 @@ def simulate_model(model: str, vehicle, maneuver, initial_speed=None, initial_ge
                                     LADDER_METHOD)
     if isinstance(maneuver, OpenLoop) and maneuver.initial_gear != ex["initial_gear"]:
         maneuver = maneuver.with_changes(initial_gear=ex["initial_gear"])
-    table, input_dt = maneuver.inputs(ex["duration"], ex["dt"])
+    from vdlab.sim.integrators import input_step  # RK4: samples at the half steps, its stage times
+
+    table, input_dt = maneuver.inputs(ex["duration"], input_step(LADDER_METHOD, ex["dt"]))
     sim._check_gears(vehicle, table)
     channels, stop_reason, stop_time = _run(model, vehicle, ex, table, input_dt, stop_on_standstill, hold_speed)
     if progress is not None:

@@ -361,7 +361,9 @@ def prepare_run(vehicle, maneuver, initial_speed=None, initial_gear=None, durati
         if input_tables is not None and key in input_tables:
             table, input_dt = input_tables[key]
         else:
-            table, input_dt = maneuver.inputs(ex["duration"], ex["dt"])
+            from vdlab.sim.integrators import input_step  # a sample at every stage time of the method
+
+            table, input_dt = maneuver.inputs(ex["duration"], input_step(ex["method"], ex["dt"]))
             if input_tables is not None:
                 input_tables[key] = (table, input_dt)
         u0, position, driver, packed_road = table[:, 0], (0.0, 0.0, 0.0), None, None
