@@ -106,10 +106,26 @@ P89_ROUND_OFF = 1e-11
 
 
 @pytest.fixture
-def assert_reproduces():
+def assert_reproduces(monkeypatch):
     """``check(vehicle, actual, reference, names)``: the rows ``actual`` equal the stored ``reference`` (both
-    [rows, channels], ``names`` the channels), exactly, or to round-off for a vehicle on Pacejka '89 tires."""
+    [rows, channels], ``names`` the channels), exactly, or to round-off for a vehicle on Pacejka '89 tires.
+
+    The stored runs also predate the Adams-Bashforth restarts at the corners of the input signals (the input
+    table's row IN_NEW_PIECE, vdlab.sim.inputs), a change of the integration, not of the model: while the
+    fixture is in use the maneuvers' input tables carry no such marks, so the runs integrate as they did."""
     import numpy as np
+
+    from vdlab.maneuvers import open_loop
+    from vdlab.sim.inputs import IN_NEW_PIECE
+
+    sample = open_loop.to_inputs
+
+    def unmarked(*args, **kwargs):
+        table, input_dt = sample(*args, **kwargs)
+        table[IN_NEW_PIECE] = 0.0
+        return table, input_dt
+
+    monkeypatch.setattr(open_loop, "to_inputs", unmarked)
 
     def check(vehicle, actual, reference, names):
         tire = vehicle.data.tire

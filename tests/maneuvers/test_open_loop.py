@@ -11,7 +11,7 @@ import pytest
 
 import vdlab.maneuvers as m
 from vdlab.errors import InputError
-from vdlab.maneuvers import OpenLoop, Sine, Step, load_maneuver, loads_maneuver, to_inputs
+from vdlab.maneuvers import OpenLoop, Sine, Step, Table, load_maneuver, loads_maneuver, to_inputs
 from vdlab.sim import inputs as layout
 
 TOL = dict(rel=1e-12, abs=1e-15)
@@ -64,7 +64,7 @@ def test_file_round_trip_equals_python_declaration(tmp_path):
 def test_to_inputs_layout_and_sharp_step():
     man = loads_maneuver(FILE)
     table, dt = to_inputs(man, 4.0, 1e-3)
-    assert table.shape == (layout.N_INPUTS, 4002) and dt == 1e-3  # 0..4 s inclusive plus one sample past
+    assert table.shape == (layout.N_TABLE_ROWS, 4002) and dt == 1e-3  # 0..4 s inclusive plus one sample past
     k = np.arange(table.shape[1])
     t = k * 1e-3
     sw = np.where((t >= 1) & (t < 3), math.radians(10) * np.sin(np.pi * (t - 1)), 0.0)
@@ -73,6 +73,14 @@ def test_to_inputs_layout_and_sharp_step():
     assert table[layout.IN_BRAKE, 1999] == 0.0 and table[layout.IN_BRAKE, 2000] == pytest.approx(0.4)
     assert np.all(table[layout.IN_GEAR] == 3)  # no gear signal: the initial gear is held
     assert np.all(table[layout.IN_ROAD_FRICTION] == 1.0) and np.all(table[layout.IN_THROTTLE] == 0.0)
+    # a new smooth piece starts at each corner and jump: the sine's start and end, the brake's step
+    assert list(np.flatnonzero(table[layout.IN_NEW_PIECE])) == [1000, 2000, 3000]
+    off_grid = OpenLoop(steering_wheel=Step(time=0.10005, to_value=0.1), duration=0.2)
+    assert list(np.flatnonzero(to_inputs(off_grid, 0.2, 1e-3)[0][layout.IN_NEW_PIECE])) == [101]  # the next sample
+    # a measured trace (a point every 2 ms) is a sampled curve: its points are not corners to start afresh at
+    t = np.arange(0.0, 1.0, 2e-3)
+    measured = OpenLoop(steering_wheel=Table(tuple(t), tuple(0.1 * np.sin(3 * t))), duration=1.0)
+    assert not to_inputs(measured, 1.0, 1e-3)[0][layout.IN_NEW_PIECE].any()
 
 
 def test_gear_signal_rounded_to_integers():

@@ -59,3 +59,25 @@ def test_rk4_keeps_its_order_under_a_sine_input():
               for res in (coarse, fine)]
     observed = np.log2(errors[0] / errors[1])
     assert observed > 3.5, (errors, observed)
+
+
+@pytest.mark.parametrize("steer", ["ramp", "sine"])
+def test_ab3_keeps_its_third_order_across_the_corners_of_the_inputs(steer):
+    # A ramp's start and end and a sine's start are corners of the steering input. Extrapolated across one,
+    # the Adams-Bashforth polynomial is off by O(dt) of the jump in slope for two steps: an O(dt²) error in all,
+    # and an observed order of 1.5 here (measured before the restarts). Starting afresh at the corner (Heun
+    # steps, as after a gear change) keeps the method's third order: the error falls eightfold when the step
+    # halves (2.8 for a margin: the reference's own error and the fast modes' transients)
+    from vdlab.maneuvers import OpenLoop, Ramp, Sine
+
+    signal = Ramp(start=0.5, end=0.55, to_value=0.35) if steer == "ramp" else Sine(amplitude=0.4, frequency=1.0,
+                                                                                   start=0.5)
+    man = OpenLoop(steering_wheel=signal, initial_speed=22.0, duration=1.5)
+    ref = vdlab.simulate("compact_hatchback", man, dt=1e-4, method="rk4")
+    errors = []
+    for dt in (1e-3, 5e-4):
+        res = vdlab.simulate("compact_hatchback", man, dt=dt)
+        errors.append(max(np.abs(res[n] - ref[n]).max() / np.abs(ref[n]).max()
+                          for n in ("yaw_rate", "ay", "roll", "sideslip")))
+    observed = np.log2(errors[0] / errors[1])
+    assert observed > 2.8, (errors, observed)

@@ -450,7 +450,7 @@ class ClosedLoop:
 
         table, input_dt = to_inputs(self._open_loop(g0 if g0 is not None else 1), duration,
                                     input_step(ex["method"], dt))
-        u0 = table[:, 0].copy()
+        u0 = table[:layout.N_INPUTS, 0].copy()  # the inputs (not the new-piece row)
         if control[0, layout.IN_STEERING_WHEEL] > 0:
             # steady-state steering of the linear single-track model on the start curvature (Wong §5.1)
             kappa = float(np.interp(s0, path.s, path.curvature))

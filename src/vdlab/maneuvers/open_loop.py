@@ -181,12 +181,16 @@ _FIELDS = ("steering_wheel", "throttle", "brake", "clutch", "gear", "road_fricti
            "initial_speed", "initial_gear", "name", "description", "source")
 
 
+SAMPLED_SIGNAL_SPACING = 10  # samples per corner below which a signal's corners are not marked (to_inputs)
+
+
 def to_inputs(maneuver: OpenLoop, duration: float, input_dt: float) -> tuple[np.ndarray, float]:
     """Sample every input signal at ``t = k·input_dt`` for ``0 <= t <= duration`` (plus one sample past it).
 
-    Returns ``(inputs, input_dt)`` with ``inputs`` of shape ``[N_INPUTS, n]``
-    (float64, the layout of :mod:`vdlab.sim.inputs`). The gear is rounded to
-    an integer. Use ``input_dt`` equal to the integration step so that a
+    Returns ``(inputs, input_dt)`` with ``inputs`` of shape ``[N_TABLE_ROWS, n]``
+    (float64, the layout of :mod:`vdlab.sim.inputs`: the inputs, then the row
+    ``IN_NEW_PIECE`` that marks the first sample at or after each breakpoint
+    of a signal). The gear is rounded to an integer. Use ``input_dt`` equal to the integration step so that a
     step stays sharp (the loop interpolates linearly between samples).
     Pedal values outside 0..1 are an :class:`InputError` naming the channel.
     """
@@ -195,10 +199,11 @@ def to_inputs(maneuver: OpenLoop, duration: float, input_dt: float) -> tuple[np.
                                   f"got {input_dt if not input_dt > 0 else duration!r}, expected a value > 0")])
     n = int(np.floor(duration / input_dt + 1e-9)) + 2
     t = np.arange(n) * input_dt
-    table = np.zeros((layout.N_INPUTS, n))
+    table = np.zeros((layout.N_TABLE_ROWS, n))
     problems = []
     for channel in INPUT_CHANNELS:
-        values = np.asarray(maneuver.signal(channel.name).value(t), dtype=float)
+        signal = maneuver.signal(channel.name)
+        values = np.asarray(signal.value(t), dtype=float)
         if channel.name == "gear":
             values = np.round(values)
         if not np.all(np.isfinite(values)):
@@ -212,6 +217,14 @@ def to_inputs(maneuver: OpenLoop, duration: float, input_dt: float) -> tuple[np.
             problems.append(Problem(channel.name, f"reaches {values[k]:g} at t = {t[k]:g} s, expected at most "
                                     f"{channel.high:g} ({channel.description})", float(values[k])))
         table[channel.index] = values
+        # the signal's new piece starts at the first sample at or after its breakpoint: from that step on the
+        # slopes of the steps before belong to the old piece. A signal with more corners than one every
+        # SAMPLED_SIGNAL_SPACING samples is a sampled curve (measured data), not a shape with corners: each mark
+        # costs two Heun steps, and its small turns are not worth them
+        after = np.ceil(np.asarray(signal.breakpoints(), dtype=float) / input_dt - 1e-9)
+        after = after[(after > 0) & (after < n)].astype(np.int64)
+        if after.size * SAMPLED_SIGNAL_SPACING <= n:
+            table[layout.IN_NEW_PIECE, after] = 1.0
     table[layout.IN_STEERING_BY_TORQUE] = 0.0 if maneuver.steering_torque is None else 1.0
     if problems:
         raise InputError(problems, source=maneuver.name)

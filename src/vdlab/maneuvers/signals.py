@@ -37,10 +37,16 @@ __all__ = ["Signal", "Constant", "Step", "Ramp", "Sine", "Gust", "Table", "Sum",
 
 
 class Signal:
-    """Base of every signal: ``value(t)`` and ``+``."""
+    """Base of every signal: ``value(t)``, ``breakpoints()`` and ``+``."""
 
     def value(self, t) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def breakpoints(self) -> tuple[float, ...]:
+        """The times [s] where the value or its slope may jump; between them the signal is smooth. A
+        multistep integrator starts afresh there (:mod:`vdlab.sim.integrators`): its formula assumes slopes
+        from one smooth piece."""
+        return ()
 
     def __add__(self, other) -> "Sum":
         if not isinstance(other, Signal):
@@ -93,6 +99,9 @@ class Step(Signal):
         t = np.asarray(t, dtype=float)
         return np.where(t >= self.time, self.to_value, self.from_value)
 
+    def breakpoints(self) -> tuple[float, ...]:
+        return (self.time,)
+
 
 @dataclass(frozen=True)
 class Ramp(Signal):
@@ -129,6 +138,9 @@ class Ramp(Signal):
         if self.end == self.start:
             return np.where(t >= self.start, self.to_value, self.from_value)
         return np.interp(t, [self.start, self.end], [self.from_value, self.to_value])
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return (self.start, self.end)
 
 
 @dataclass(frozen=True)
@@ -175,6 +187,9 @@ class Sine(Signal):
             inside &= t < self.end
         return np.where(inside, wave, self.offset)
 
+    def breakpoints(self) -> tuple[float, ...]:
+        return (self.start,) if self.end is None else (self.start, self.end)
+
 
 @dataclass(frozen=True)
 class Table(Signal):
@@ -200,6 +215,9 @@ class Table(Signal):
 
     def value(self, t) -> np.ndarray:
         return np.interp(np.asarray(t, dtype=float), self.times, self.values)
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return self.times  # the corners of the polyline
 
 
 @dataclass(frozen=True)
@@ -230,6 +248,8 @@ class Gust(Signal):
         gust = self.offset + self.amplitude * 0.5 * (1.0 - np.cos(2.0 * np.pi * tau))  # 1-cos gust
         return np.where((tau >= 0.0) & (tau <= 1.0), gust, self.offset)
 
+    # no breakpoints: the 1-cos shape meets the offset with zero slope at both ends (only its curvature jumps)
+
 
 @dataclass(frozen=True)
 class Sum(Signal):
@@ -243,6 +263,9 @@ class Sum(Signal):
         for term in self.terms:
             total = total + term.value(t)
         return total
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return tuple(sorted({b for term in self.terms for b in term.breakpoints()}))
 
 
 # -- the declaration of each signal type in a maneuver file --------------------

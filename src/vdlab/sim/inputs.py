@@ -26,6 +26,12 @@ IN_WIND_DIRECTION = 7  # direction the wind blows to, χ [rad] (ISO 8855 earth a
 IN_STEERING_TORQUE = 8  # steering-wheel torque of the driver T_H [N m], positive turning left
 IN_STEERING_BY_TORQUE = 9  # 1 = steer by torque (free steering wheel), 0 = steer by angle [-]
 N_INPUTS = 10
+# An input table may carry one more row, not an input: 1 at a sample where the inputs start a new smooth
+# piece (a signal's value or slope jumps between that sample and the one before; Signal.breakpoints), else 0.
+# The default Adams-Bashforth steps take their slopes from one smooth piece, so the loop starts them afresh
+# there (vdlab.sim.loop); a table without the row (the Simulator's, a hand-made one) marks none.
+IN_NEW_PIECE = N_INPUTS
+N_TABLE_ROWS = N_INPUTS + 1
 
 INPUT_NAMES = ("steering_wheel_angle", "throttle", "brake_pedal", "clutch_pedal", "gear", "road_friction",
                "wind_speed", "wind_direction", "steering_wheel_torque", "steering_by_torque")

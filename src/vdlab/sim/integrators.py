@@ -45,14 +45,17 @@ start (the one that fills the recorded row). A multistep formula is only as
 good as its history, so the loop takes a Heun step instead (``ab3_step`` is
 not used) whenever the last three slopes do not belong to one smooth piece
 of the motion: the first two steps, the two steps after a discrete change
-(an ABS mode, the gear) and every step a brake holds a wheel inside its
+(an ABS mode, the gear) or after a corner or jump of an input signal (the
+start and end of a ramp or sine, a step, a table's points:
+``Signal.breakpoints``, marked in the input table's row ``IN_NEW_PIECE``),
+and every step a brake holds a wheel inside its
 friction band, whose eigenvalue -1/dt lies outside the Adams-Bashforth
 stability region. That region reaches -6/11 on the real axis and ±0.72 on
 the imaginary one (Hairer & Wanner II, §V.1); the vehicle model's fastest
 modes (tire-spring wheel hop, wheel spin on the tire's slip stiffness, tire
 relaxation) have |λ| of about 250 1/s, so z stays below 0.3 at dt = 1 ms:
 ``vdlab.sim.simulate.AB3_MAX_DT`` = 2 ms is the longest step allowed for it. On the benchmark
-maneuver at 1 ms it is within 0.0002 % of RK4 at 0.1 ms (Heun: 0.0009 %)
+maneuver at 1 ms it is within 0.0001 % of RK4 at 0.1 ms (Heun: 0.0014 %)
 at half of Heun's cost (``benchmarks/bench_integrators.py``).
 
 The classical RK4 (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.1,
@@ -78,8 +81,8 @@ two whatever its tableau. So the table is sampled at every stage time:
 the least common denominator of the nodes ``c`` (RK4 and Kutta's RK3: 2, at
 the half steps; the 3/8 rule: 3; Heun and AB3: 1), and no stage reads an
 interpolated input. On the benchmark maneuver this takes RK4 at 5 ms from
-0.003 % to 0.00013 % of the peaks against RK4 at 0.05 ms (the same table
-rule), as accurate as the default AB3 at 1 ms.
+0.003 % to 0.00014 % of the peaks against RK4 at 0.1 ms (the same table
+rule), near the default AB3 at 1 ms (0.00009 %).
 
 Adding a Runge-Kutta method means adding a tableau (explicit: ``A`` strictly lower
 triangular; rational coefficients, so that ``w`` and ``d`` exist) and its

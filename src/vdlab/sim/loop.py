@@ -87,7 +87,7 @@ from vdlab.model.pack import P_FRONT_SHARE, P_TCS_ACTUATOR_TIME, P_TCS_BRAKE_GAI
 from vdlab.model.traction import TCS_ACTIVE, TCS_N, TCS_SLIP, tcs_update
 from vdlab.sim.channels import CH_GEAR, CH_TCS_ACTIVE, CH_TCS_PRESSURE, CH_TCS_SLIP
 from vdlab.sim.driver_stage import RD_TCS
-from vdlab.sim.inputs import IN_GEAR, N_INPUTS
+from vdlab.sim.inputs import IN_GEAR, IN_NEW_PIECE, N_INPUTS
 from vdlab.sim.integrators import AB3_HISTORY, MULTISTEP, TABLEAUS, ab3_step, rk_combine, rk_stage_point
 from vdlab.sim.simulate import DEFAULT_METHOD
 
@@ -150,7 +150,8 @@ def stop_reason_text(code: int, t: float, s: float = math.nan, deviation: float 
 
 @jit
 def interpolate_inputs(inputs, input_dt, t, gear, u_out):
-    """Linear interpolation of the input table at t [s] into u_out; the gear is set to ``gear``."""
+    """Linear interpolation of the input table at t [s] into u_out (the N_INPUTS inputs; a table's row
+    IN_NEW_PIECE is not an input); the gear is set to ``gear``."""
     n = inputs.shape[1]
     f = t / input_dt
     k = int(math.floor(f))
@@ -161,9 +162,19 @@ def interpolate_inputs(inputs, input_dt, t, gear, u_out):
     else:
         a = f - k
     k2 = k + 1 if k + 1 < n else k
-    for j in range(inputs.shape[0]):
+    for j in range(N_INPUTS):
         u_out[j] = inputs[j, k] + a * (inputs[j, k2] - inputs[j, k])  # linear interpolation
     u_out[IN_GEAR] = gear
+
+
+@jit
+def new_piece(inputs, input_dt, t):
+    """Whether the table marks a new smooth piece of the inputs at the sample of time t (its row
+    IN_NEW_PIECE; a table without that row marks none)."""
+    if inputs.shape[0] <= IN_NEW_PIECE:
+        return False
+    k = int(math.floor(t / input_dt + 0.5))
+    return 0 <= k < inputs.shape[1] and inputs[IN_NEW_PIECE, k] > 0.5
 
 
 @jit
@@ -278,8 +289,8 @@ def run_loop(x, P, tire_model, tire_p, tables, road, inputs, input_dt, dt, n_ste
     the tableau for the steps it cannot take (:mod:`vdlab.sim.integrators`).
 
     Parameters: x float64[N_STATE]; P, tire_model, tire_p, tables: the VehicleModel arrays;
-    road: packed road tuple (:mod:`vdlab.model.contact`); inputs float64[N_INPUTS, n] sampled
-    every ``input_dt`` [s]; record_every: steps per output row; out float64[rows, N_CHANNELS];
+    road: packed road tuple (:mod:`vdlab.model.contact`); inputs float64[N_INPUTS, n] (or
+    [N_TABLE_ROWS, n] with the new-piece marks of :mod:`vdlab.sim.inputs`) sampled every ``input_dt`` [s]; record_every: steps per output row; out float64[rows, N_CHANNELS];
     row0: first row to write; stop_flags float64[2] (SF_*); run_data float64[N_RUN_DATA] (RD_*,
     updated); drv, path, prof, control: the driver arrays (module docstring); A float64[s, s]
     (strictly lower triangular), w float64[s], d, c float64[s]: the method's tableau with the
@@ -412,10 +423,11 @@ def run_loop(x, P, tire_model, tire_p, tables, road, inputs, input_dt, dt, n_ste
         if multistep > 0:
             # AB3 needs this step's slope and the two before from one smooth piece of the motion: a
             # discrete change (ABS mode, the ESC starting or ending an intervention, gear, shift cut, an
-            # input passing between table, driver and hold) or a wheel held in its brake band starts the
-            # count again
+            # input passing between table, driver and hold), a corner or jump of a table input (extrapolated
+            # across, the slopes' polynomial would be off by O(dt) of the jump in slope for two steps, an
+            # O(dt²) error in all) or a wheel held in its brake band starts the count again
             signature = discrete_signature(t, u_in, control, run_data)
-            changed = changed or signature != run_data[RD_LAST_DISCRETE]
+            changed = changed or signature != run_data[RD_LAST_DISCRETE] or new_piece(inputs, input_dt, t)
             for i in range(4):
                 changed = changed or (work[W_BCAP + i] > 0.0 and abs(x[X_OMEGA + i]) < work[W_OMEGA_EPS + i])
             smooth = 1.0 if changed else run_data[RD_SMOOTH_STEPS] + 1.0

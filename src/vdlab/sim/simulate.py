@@ -29,7 +29,7 @@ __all__ = ["simulate", "prepare_run", "RunSetup", "ExecutionData", "check_execut
 # The integration methods of the full model: the names of vdlab.sim.integrators.TABLEAUS (kept here, without
 # importing the compiled modules, so that checking execution data stays light; a test checks they agree).
 METHODS = ("ab3", "heun", "rk4", "rk38", "rk3", "ssprk3", "midpoint")
-# Adams-Bashforth 3 (with Heun steps around discrete changes): at dt = 1 ms within 0.0002 % of RK4 at 0.1 ms,
+# Adams-Bashforth 3 (with Heun steps around discrete changes): at dt = 1 ms within 0.0001 % of RK4 at 0.1 ms,
 # one rhs evaluation a step
 DEFAULT_METHOD = "ab3"
 LONG_STEP_METHOD = "rk4"  # the default above AB3_AUTO_DT: RK4 stays stable to z = -2.79
@@ -236,7 +236,7 @@ def simulate(vehicle, maneuver, initial_speed=None, initial_gear=None, duration=
         The integration method of the full model (:mod:`vdlab.sim.integrators`):
         ``"ab3"`` (the default for steps up to 1 ms: third-order Adams-Bashforth,
         one rhs evaluation per step, with Heun steps where its history is not
-        smooth; at dt = 1 ms within 0.0002 % of an RK4 run at 0.1 ms on the
+        smooth; at dt = 1 ms within 0.0001 % of an RK4 run at 0.1 ms on the
         benchmark maneuver; dt at most 2 ms), ``"heun"`` (Heun's second-order
         method, 2 evaluations), ``"rk4"`` (the classical fourth-order method, 4
         evaluations; the default for steps longer than 1 ms), ``"rk38"``,
@@ -366,7 +366,7 @@ def prepare_run(vehicle, maneuver, initial_speed=None, initial_gear=None, durati
             table, input_dt = maneuver.inputs(ex["duration"], input_step(ex["method"], ex["dt"]))
             if input_tables is not None:
                 input_tables[key] = (table, input_dt)
-        u0, position, driver, packed_road = table[:, 0], (0.0, 0.0, 0.0), None, None
+        u0, position, driver, packed_road = table[:layout.N_INPUTS, 0], (0.0, 0.0, 0.0), None, None
         if road is not None:
             from vdlab.model.contact import pack_road
             from vdlab.sim.loop import open_loop_driver

@@ -41,8 +41,8 @@ import numpy as np
 
 from vdlab.errors import InputError, Problem, VdlabError, did_you_mean
 from vdlab.sim.channels import CHANNEL_NAMES, CHANNELS, N_CHANNELS
-from vdlab.sim.inputs import IN_BRAKE, IN_CLUTCH, IN_GEAR, IN_ROAD_FRICTION, IN_THROTTLE, INPUT_NAMES, \
-    INPUT_UNITS, N_INPUTS
+from vdlab.sim.inputs import IN_BRAKE, IN_CLUTCH, IN_GEAR, IN_NEW_PIECE, IN_ROAD_FRICTION, IN_THROTTLE, \
+    INPUT_NAMES, INPUT_UNITS, N_INPUTS, N_TABLE_ROWS
 
 __all__ = ["Simulator", "Linearization", "NamedValues", "NOT_STOPPED"]
 
@@ -262,7 +262,9 @@ class Simulator:
     def step(self, inputs=None, n: int = 1) -> None:
         """Advance ``n`` steps of ``dt`` with ``inputs`` held over them: a mapping name -> value (SI, the
         names of :attr:`input_names`; a name left out keeps its last value) or a vector [N_INPUTS]; None
-        keeps every input. Stops early when the run leaves the model's domain (:attr:`stop_reason`)."""
+        keeps every input. A column of a maneuver's input table (``maneuver.inputs()``, N_TABLE_ROWS values)
+        also passes its mark of a new smooth piece, so that stepping through the table gives
+        :func:`vdlab.simulate`'s run. Stops early when the run leaves the model's domain (:attr:`stop_reason`)."""
         if not self._ready:
             raise VdlabError("Simulator: call reset() before step()")
         if self.stop_reason is not NOT_STOPPED:
@@ -301,6 +303,7 @@ class Simulator:
     def _set_inputs(self, inputs) -> None:
         table = self._table
         before = table[:, 0].copy()
+        new_piece = False
         gear = before[IN_GEAR]
         if isinstance(inputs, Mapping):
             for name, value in inputs.items():
@@ -311,10 +314,16 @@ class Simulator:
                 table[j, 0] = value
         else:
             try:
-                table[:, 0] = inputs
+                vector = np.asarray(inputs, dtype=float)
+                if vector.shape == (N_TABLE_ROWS,):  # a column of a maneuver's input table, with its mark
+                    table[:, 0] = vector[:N_INPUTS]
+                    new_piece = vector[IN_NEW_PIECE] > 0.5
+                else:
+                    table[:, 0] = vector
             except (ValueError, TypeError):
                 raise InputError([Problem("inputs", f"got {np.shape(inputs)} values, expected a mapping of input "
-                                          f"names or {N_INPUTS} values ({', '.join(INPUT_NAMES)})",
+                                          f"names or {N_INPUTS} values ({', '.join(INPUT_NAMES)}; or a column "
+                                          f"of a maneuver's input table, {N_TABLE_ROWS} values)",
                                           inputs)], source="Simulator") from None
         column = table[:, 0]
         bad = not (0.0 <= column[IN_THROTTLE] <= 1.0 and 0.0 <= column[IN_BRAKE] <= 1.0
@@ -322,6 +331,8 @@ class Simulator:
                    and math.isfinite(column[0]) and column[IN_GEAR] == gear)
         if bad:
             self._input_problem(column, before)
+        if new_piece:  # a new smooth piece of the inputs starts with this step: AB3 starts afresh
+            self._run_data[self._loop.RD_SMOOTH_STEPS] = 0.0
 
     def _input_problem(self, column, before) -> None:
         """Name the bad input (the table keeps its previous values)."""
