@@ -36,7 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench_tires's compil
 VEHICLE = "suv"
 MANEUVER = "sine_steer_80"
 DT = 1e-3
-DT_COARSE = 5e-3  # RK4 at 5 ms: bench_integrators.py shows it within 0.003 % of a 0.1 ms reference here
+DT_COARSE = 5e-3  # RK4 at 5 ms: bench_integrators.py shows it within 0.00014 % of a 0.1 ms reference here
 REFERENCE_DT = 1e-4  # the accuracy reference (as in bench_integrators.py)
 ACCURACY_CHANNELS = ("yaw_rate", "ay", "roll", "sideslip")
 RATE = 100.0

@@ -53,6 +53,17 @@ def run(vehicle, method: str, dt: float):
     return vdlab.simulate(vehicle, MANEUVER, dt=dt, output_rate=RATE, method=method)
 
 
+def run_or_refusal(vehicle, method: str, dt: float):
+    """The run, or the text of the step check's refusal (``simulate`` refuses a step beyond the method's
+    stability limit on the vehicle's fastest mode, :mod:`vdlab.sim.stability`)."""
+    from vdlab.errors import InputError
+
+    try:
+        return run(vehicle, method, dt)
+    except InputError as exc:
+        return exc.problems[0].message
+
+
 def errors(result, reference) -> dict[str, float]:
     """Largest deviation from ``reference`` of each channel, relative to the reference peak."""
     n = min(len(result), len(reference))
@@ -80,12 +91,13 @@ def main(quick: bool = False) -> None:
     repeat = 3 if quick else 9
     vehicle = vdlab.load_vehicle(VEHICLE)
     for name, steps in RUNS:  # compile (or load the cache) outside the timings
-        run(vehicle, name, max(steps))
+        run(vehicle, name, min(steps))
     reference = run(vehicle, *REFERENCE)
     assert reference.stop_reason == "end", reference.stop_reason
     cases = [(name, dt) for name, steps in RUNS for dt in steps]
-    found = {case: run(vehicle, *case) for case in cases}
-    costs = best_times(vehicle, [case for case in cases if found[case].stop_reason == "end"], repeat)
+    found = {case: run_or_refusal(vehicle, *case) for case in cases}
+    costs = best_times(vehicle, [case for case in cases if not isinstance(found[case], str)
+                                 and found[case].stop_reason == "end"], repeat)
     base = costs[("rk4", DEFAULT_DT)]
     print(f"{VEHICLE}, {MANEUVER}: errors relative to each channel's peak against {REFERENCE[0].upper()} at "
           f"dt = {REFERENCE[1] * 1e3:g} ms; cost = best of {repeat} runs of vdlab.simulate() "
@@ -95,6 +107,9 @@ def main(quick: bool = False) -> None:
     for name, dt in cases:
         result = found[(name, dt)]
         label = f"{name:8s} {dt * 1e3:7.2f}" + ("*" if (name, dt) == (DEFAULT_METHOD, DEFAULT_DT) else " ")
+        if isinstance(result, str):
+            print(f"{label}  refused by the step check: {result.split(';')[0]}")
+            continue
         if result.stop_reason != "end":
             print(f"{label}  unstable (stop: {result.stop_reason})")
             continue
@@ -103,16 +118,16 @@ def main(quick: bool = False) -> None:
         cost = costs[(name, dt)]
         # AB3: one evaluation per step, plus one for each Heun step (the first two here)
         evals = (1 if name in MULTISTEP else TABLEAUS[name].stages) * int(round(DURATION / dt))
-        print(f"{label} " + "  ".join(f"{100 * err[c]:8.4f}%" for c in CHANNELS)
-              + f"  {100 * worst:7.4f}%  {'pass' if worst <= RULE else 'FAIL'}  {cost * 1e3:8.1f}"
+        print(f"{label} " + "  ".join(f"{100 * err[c]:8.5f}%" for c in CHANNELS)
+              + f"  {100 * worst:8.5f}%  {'pass' if worst <= RULE else 'FAIL'}  {cost * 1e3:8.1f}"
               + f"  {cost / base:11.2f}  {evals:9d}")
     print("* the default method and step")
     half = run(vehicle, DEFAULT_METHOD, DEFAULT_DT / 2)
     change = errors(found[(DEFAULT_METHOD, DEFAULT_DT)], half)
     worst = max(change.values())
     print(f"step halving at the default {DEFAULT_METHOD}, dt = {DEFAULT_DT * 1e3:g} ms -> {DEFAULT_DT * 5e2:g} ms: "
-          + ", ".join(f"{c} {100 * change[c]:.4f}%" for c in CHANNELS)
-          + f"; worst {100 * worst:.4f}% ({'<' if worst < HALVING_RULE else '>='} 0.1 %)")
+          + ", ".join(f"{c} {100 * change[c]:.5f}%" for c in CHANNELS)
+          + f"; worst {100 * worst:.5f}% ({'<' if worst < HALVING_RULE else '>='} 0.1 %)")
 
 
 if __name__ == "__main__":
