@@ -81,7 +81,7 @@ two whatever its tableau. So the table is sampled at every stage time:
 the least common denominator of the nodes ``c`` (RK4 and Kutta's RK3: 2, at
 the half steps; the 3/8 rule: 3; Heun and AB3: 1), and no stage reads an
 interpolated input. On the benchmark maneuver this takes RK4 at 5 ms from
-0.003 % to 0.00014 % of the peaks against RK4 at 0.1 ms (the same table
+0.0026 % to 0.00014 % of the peaks against RK4 at 0.1 ms (the same table
 rule), near the default AB3 at 1 ms (0.00009 %).
 
 Adding a Runge-Kutta method means adding a tableau (explicit: ``A`` strictly lower
