@@ -81,3 +81,20 @@ def test_ab3_keeps_its_third_order_across_the_corners_of_the_inputs(steer):
                           for n in ("yaw_rate", "ay", "roll", "sideslip")))
     observed = np.log2(errors[0] / errors[1])
     assert observed > 2.8, (errors, observed)
+
+
+def test_ab3_meets_the_rule_through_steps_of_the_inputs():
+    # Steps of the steering wheel and the throttle. Without a restart at each, the Adams-Bashforth polynomial
+    # carried the slopes from before a step into the two steps after it (an error of about dt/2 times the jump
+    # in the accelerations): ay was 2.6 % and the yaw rate 0.55 % off the fine RK4 run, beyond the 0.5 % rule.
+    # With Heun steps there, what is left is mostly the input itself: the 1-ms table ramps a step over one step,
+    # the 0.1-ms reference over a tenth of it (0.16 % of ay's peak).
+    from vdlab.maneuvers import Constant, OpenLoop, Step, Sum
+
+    man = OpenLoop(steering_wheel=Sum((Step(0.1, 0.05), Step(0.25, -0.08), Step(0.3, 0.03))),
+                   throttle=Sum((Constant(0.1), Step(0.15, 0.2), Step(0.35, -0.25))), duration=0.5,
+                   initial_speed=20.0, initial_gear=4)
+    ref = vdlab.simulate("compact_hatchback", man, dt=1e-4, method="rk4")
+    res = vdlab.simulate("compact_hatchback", man)
+    for name in ("yaw_rate", "ay", "roll", "sideslip"):
+        assert np.abs(res[name] - ref[name]).max() < 0.5 * RULE * np.abs(ref[name]).max(), name  # half the rule

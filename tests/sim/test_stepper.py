@@ -47,6 +47,30 @@ def test_stepped_run_equals_simulate_bit_for_bit(car):
     assert sim.channels["speed"] == ref.data[500, ref._column["speed"]]
 
 
+def test_a_jump_the_controller_names_starts_ab3_afresh_as_simulate_does(car):
+    """Vectors of the inputs alone, with ``new_piece`` where the maneuver's table marks a step: the same bits
+    as simulate(); left unsaid, AB3 integrates across the steps, off by its local error there (the error
+    simulate() made at every step of a signal before it marked them)."""
+    from vdlab.sim.inputs import IN_NEW_PIECE, N_INPUTS
+
+    man = _maneuver()
+    ref = vdlab.simulate(car, man, output_rate=1 / DT)
+    table, _ = man.inputs(man.duration, DT)
+    assert table[IN_NEW_PIECE].sum() == 5  # the five steps of STEER and THROTTLE
+    runs = {}
+    for told in (True, False):
+        sim = Simulator(car, output_rate=1 / DT)
+        sim.reset(V0, GEAR, inputs=table[:N_INPUTS, 0])
+        for k in range(500):
+            sim.step(table[:N_INPUTS, k], 1, new_piece=told and bool(table[IN_NEW_PIECE, k]))
+        runs[told] = sim.result().data
+    assert np.array_equal(runs[True], ref.data[:500])
+    yaw = ref._column["yaw_rate"]
+    off = np.abs(runs[False][:, yaw] - ref.data[:500, yaw]).max() / np.abs(ref.data[:500, yaw]).max()
+    # AB3's polynomial across a jump of the slope: about dt/2 times the jump, here 0.6 % of the yaw rate's peak
+    assert 1e-4 < off < 2e-2, off
+
+
 def test_chunks_and_named_inputs_give_the_same_run(car):
     """RK4 (four evaluations a step): the same bits wherever the inputs keep their value over a step, here
     constant after the start; given by name, in chunks of n steps, at a 100 Hz output rate."""

@@ -55,6 +55,7 @@ class VehicleCoSimulation:
         self.outputs: dict[str, float] = {v.name: math.nan for v in self.variables if v.causality == "output"}
         self.simulator = None
         self.start_time = 0.0
+        self._held: dict = {}  # the inputs at the last communication point
 
     # -- values -----------------------------------------------------------
     def get(self, name: str) -> float | int:
@@ -97,7 +98,8 @@ class VehicleCoSimulation:
             raise InputError([Problem(INITIAL_SPEED, f"got {speed:g} m/s, expected a speed of at least 0", speed)],
                              source="FMU parameters")
         simulator = Simulator(vehicle, dt=self.dt, method=self.method)
-        simulator.reset(speed=speed, gear=int(self.values["gear"]), inputs=self._inputs())
+        self._held = self._inputs()  # the inputs the model runs with (their changes start a new piece)
+        simulator.reset(speed=speed, gear=int(self.values["gear"]), inputs=self._held)
         self.simulator = simulator
         self.start_time = float(start_time)
         self._read_outputs()
@@ -111,7 +113,11 @@ class VehicleCoSimulation:
             raise FmuError(f"communication step {step_size:g} s: expected a step of at least 0 s")
         n = round((current_time + step_size - self.start_time - sim.t) / self.dt)
         if n > 0:
-            sim.step(self._inputs(), n=n)
+            # inputs held between communication points jump at them: where they change, the model's
+            # multistep method starts afresh (as vdlab.simulate does at a maneuver's steps)
+            inputs = self._inputs()
+            sim.step(inputs, n=n, new_piece=inputs != self._held)
+            self._held = inputs
         self._read_outputs()
         if sim.stop_reason is not None:  # the model left its domain (rollover, non-finite state...)
             raise FmuError(f"the model stopped at t = {self.start_time + sim.t:g} s: {sim.stop_reason}")

@@ -198,8 +198,10 @@ class PathFollowingEnv(_gym().Env):
                              source=type(self).__name__)
         a = np.clip(a, -1.0, 1.0)
         pedal = float(a[1])
+        # an action is held until the next: the inputs jump at each, and the model's multistep method starts
+        # afresh there (two Heun steps in the action's 50)
         self.sim.step({"steering_wheel_angle": float(a[0]) * self.max_steer, "throttle": max(pedal, 0.0),
-                       "brake_pedal": max(-pedal, 0.0)}, self.steps_per_action)
+                       "brake_pedal": max(-pedal, 0.0)}, self.steps_per_action, new_piece=True)
         obs = self._observe()
         info = self._info()
         s_before, self._s = self._s, self._last["s"]

@@ -13,15 +13,18 @@ What "the same inputs" means. :func:`vdlab.simulate` samples a maneuver's
 inputs on the step grid and interpolates that table linearly at every stage of
 a step; the Simulator knows only the inputs up to now, so it holds them over
 each step (a zero-order hold: every stage of step k, at t_k + c_i dt, sees
-u_k). The two give the same numbers, bit for bit, wherever the table does not
-change across a step that evaluates the model more than once: with the default
-method (AB3 at dt <= 1 ms, one evaluation at the step's start) on every step
-it takes itself, whatever the inputs; at its Heun steps (the first two of a
-run, and the step of a discrete change — gear, ABS mode, a wheel held by its
-brake — with the one after it: :func:`vdlab.sim.loop.run_loop`) and on every
-step of the Runge-Kutta methods, where the inputs keep their value over the
-step.
-The gear is held over each step in both.
+u_k). :func:`vdlab.simulate` starts AB3 afresh (two Heun steps) at the steps
+and corners of a maneuver's signals; the Simulator does where ``step`` is told
+so (``new_piece``, or the mark of a table column): a controller's updates are
+integrated across, as before. The two give the same numbers, bit for bit,
+wherever the table does not change across a step that evaluates the model more
+than once: with the default method (AB3 at dt <= 1 ms, one evaluation at the
+step's start) on every step it takes itself, whatever the inputs; at its Heun
+steps (the first two of a run, the two after a discrete change — gear, ABS
+mode, an input's corner — and a wheel held by its brake:
+:func:`vdlab.sim.loop.run_loop`) and on every step of the Runge-Kutta methods,
+where the inputs keep their value over the step. The gear is held over each
+step in both.
 
 ``sim.channels`` are the channels at the current time ``sim.t``: the
 loop's own evaluation of the model at the current state with the inputs last
@@ -259,18 +262,21 @@ class Simulator:
         self._ready = True
 
     # -- stepping -------------------------------------------------------
-    def step(self, inputs=None, n: int = 1) -> None:
+    def step(self, inputs=None, n: int = 1, new_piece: bool = False) -> None:
         """Advance ``n`` steps of ``dt`` with ``inputs`` held over them: a mapping name -> value (SI, the
         names of :attr:`input_names`; a name left out keeps its last value) or a vector [N_INPUTS]; None
-        keeps every input. A column of a maneuver's input table (``maneuver.inputs()``, N_TABLE_ROWS values)
-        also passes its mark of a new smooth piece, so that stepping through the table gives
-        :func:`vdlab.simulate`'s run. Stops early when the run leaves the model's domain (:attr:`stop_reason`)."""
+        keeps every input. ``new_piece``: the inputs jump here (a step, a corner) rather than follow a
+        smooth signal, so the multistep method starts afresh (AB3: two Heun steps; a controller's updates
+        need not say so). A column of a maneuver's input table (``maneuver.inputs()``, N_TABLE_ROWS values)
+        carries that mark itself, so that stepping through the table gives :func:`vdlab.simulate`'s run bit
+        for bit. Stops early when the run leaves the model's domain (:attr:`stop_reason`)."""
         if not self._ready:
             raise VdlabError("Simulator: call reset() before step()")
         if self.stop_reason is not NOT_STOPPED:
             raise VdlabError(f"Simulator: the run has stopped ({self.stop_reason}); call reset() to start again")
-        if inputs is not None:
-            self._set_inputs(inputs)
+        marked = False if inputs is None else self._set_inputs(inputs)
+        if marked or new_piece:  # the slopes from before belong to another piece of the motion
+            self._run_data[self._loop.RD_SMOOTH_STEPS] = 0.0
         if type(n) is not int:
             if isinstance(n, (bool, float)) or not isinstance(n, (int, np.integer)):
                 raise InputError([Problem("n", f"got {n!r}, expected a whole number of steps >= 1", n)],
@@ -300,10 +306,12 @@ class Simulator:
                                                  float(rd[loop.RD_STOP_DEVIATION]),
                                                  float(self._driver.record[loop.D_MAX_DEVIATION]))
 
-    def _set_inputs(self, inputs) -> None:
+    def _set_inputs(self, inputs) -> bool:
+        """Put ``inputs`` into the held table (checked; on a bad one the table keeps its values). Returns the
+        new-piece mark of a table column (False for the other forms)."""
         table = self._table
+        marked = False
         before = table[:, 0].copy()
-        new_piece = False
         gear = before[IN_GEAR]
         if isinstance(inputs, Mapping):
             for name, value in inputs.items():
@@ -317,7 +325,7 @@ class Simulator:
                 vector = np.asarray(inputs, dtype=float)
                 if vector.shape == (N_TABLE_ROWS,):  # a column of a maneuver's input table, with its mark
                     table[:, 0] = vector[:N_INPUTS]
-                    new_piece = vector[IN_NEW_PIECE] > 0.5
+                    marked = vector[IN_NEW_PIECE] > 0.5
                 else:
                     table[:, 0] = vector
             except (ValueError, TypeError):
@@ -331,8 +339,7 @@ class Simulator:
                    and math.isfinite(column[0]) and column[IN_GEAR] == gear)
         if bad:
             self._input_problem(column, before)
-        if new_piece:  # a new smooth piece of the inputs starts with this step: AB3 starts afresh
-            self._run_data[self._loop.RD_SMOOTH_STEPS] = 0.0
+        return bool(marked)
 
     def _input_problem(self, column, before) -> None:
         """Name the bad input (the table keeps its previous values)."""
