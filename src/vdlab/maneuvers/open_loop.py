@@ -190,8 +190,10 @@ def to_inputs(maneuver: OpenLoop, duration: float, input_dt: float) -> tuple[np.
     Returns ``(inputs, input_dt)`` with ``inputs`` of shape ``[N_TABLE_ROWS, n]``
     (float64, the layout of :mod:`vdlab.sim.inputs`: the inputs, then the row
     ``IN_NEW_PIECE`` that marks the first sample at or after each breakpoint
-    of a signal). The gear is rounded to an integer. Use ``input_dt`` equal to the integration step so that a
-    step stays sharp (the loop interpolates linearly between samples).
+    of a signal). The gear is rounded to an integer. Use the method's
+    ``vdlab.sim.integrators.input_step`` (the integration step, or a division
+    of it) so that a step stays sharp and every stage reads a sample (the loop
+    interpolates linearly between samples).
     Pedal values outside 0..1 are an :class:`InputError` naming the channel.
     """
     if not input_dt > 0 or not duration > 0:

@@ -290,7 +290,8 @@ def run_loop(x, P, tire_model, tire_p, tables, road, inputs, input_dt, dt, n_ste
 
     Parameters: x float64[N_STATE]; P, tire_model, tire_p, tables: the VehicleModel arrays;
     road: packed road tuple (:mod:`vdlab.model.contact`); inputs float64[N_INPUTS, n] (or
-    [N_TABLE_ROWS, n] with the new-piece marks of :mod:`vdlab.sim.inputs`) sampled every ``input_dt`` [s]; record_every: steps per output row; out float64[rows, N_CHANNELS];
+    [N_TABLE_ROWS, n] with the new-piece marks of :mod:`vdlab.sim.inputs`) sampled every
+    ``input_dt`` [s]; record_every: steps per output row; out float64[rows, N_CHANNELS];
     row0: first row to write; stop_flags float64[2] (SF_*); run_data float64[N_RUN_DATA] (RD_*,
     updated); drv, path, prof, control: the driver arrays (module docstring); A float64[s, s]
     (strictly lower triangular), w float64[s], d, c float64[s]: the method's tableau with the
