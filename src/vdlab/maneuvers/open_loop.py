@@ -223,10 +223,12 @@ def to_inputs(maneuver: OpenLoop, duration: float, input_dt: float) -> tuple[np.
         # slopes of the steps before belong to the old piece. A signal with more corners than one every
         # SAMPLED_SIGNAL_SPACING samples is a sampled curve (measured data), not a shape with corners: each mark
         # costs two Heun steps, and its small turns are not worth them
-        after = np.ceil(np.asarray(signal.breakpoints(), dtype=float) / input_dt - 1e-9)
-        after = after[(after > 0) & (after < n)].astype(np.int64)
-        if after.size * SAMPLED_SIGNAL_SPACING <= n:
-            table[layout.IN_NEW_PIECE, after] = 1.0
+        points = signal.breakpoints()
+        if points:  # (most channels are constants: no work for them)
+            after = np.ceil(np.asarray(points, dtype=float) / input_dt - 1e-9)
+            after = after[(after > 0) & (after < n)].astype(np.int64)
+            if after.size * SAMPLED_SIGNAL_SPACING <= n:
+                table[layout.IN_NEW_PIECE, after] = 1.0
     table[layout.IN_STEERING_BY_TORQUE] = 0.0 if maneuver.steering_torque is None else 1.0
     if problems:
         raise InputError(problems, source=maneuver.name)
