@@ -275,8 +275,6 @@ class Simulator:
         if self.stop_reason is not NOT_STOPPED:
             raise VdlabError(f"Simulator: the run has stopped ({self.stop_reason}); call reset() to start again")
         marked = False if inputs is None else self._set_inputs(inputs)
-        if marked or new_piece:  # the slopes from before belong to another piece of the motion
-            self._run_data[self._loop.RD_SMOOTH_STEPS] = 0.0
         if type(n) is not int:
             if isinstance(n, (bool, float)) or not isinstance(n, (int, np.integer)):
                 raise InputError([Problem("n", f"got {n!r}, expected a whole number of steps >= 1", n)],
@@ -284,6 +282,8 @@ class Simulator:
             n = int(n)
         if n < 1:
             raise InputError([Problem("n", f"got {n}, expected a whole number of steps >= 1", n)], source="Simulator")
+        if marked or new_piece:  # the slopes from before belong to another piece of the motion
+            self._run_data[self._loop.RD_SMOOTH_STEPS] = 0.0
         args = self._args
         args[9] = n
         if self.output_rate is not None:
